@@ -1,0 +1,88 @@
+"""The one error root of alpha-trace and the errors the agent layer raises.
+
+Exception tree::
+
+    AlphaTraceError
+    ├── UsageError (ValueError)            bad input from a user: exit code 2
+    │   ├── ConfigError                    an invalid config key or value
+    │   └── UnknownTaskError (KeyError)    a task id no registry knows
+    ├── ActionSyntaxError (ValueError)     an action string outside the action language
+    ├── EnvironmentFailure (RuntimeError)  an environment could not do what was asked
+    ├── LLMError (RuntimeError)            a model call failed beyond its retries
+    └── MissingDependencyError (ImportError) an optional extra is not installed
+
+Other packages (recorder, replay, viz) derive their own errors from ``AlphaTraceError``;
+the CLI catches the root, prints one line and exits with ``exit_code``.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "AlphaTraceError",
+    "UsageError",
+    "ConfigError",
+    "UnknownTaskError",
+    "ActionSyntaxError",
+    "EnvironmentFailure",
+    "LLMError",
+    "MissingDependencyError",
+]
+
+
+class AlphaTraceError(Exception):
+    """Root of every error alpha-trace raises on purpose."""
+
+    exit_code: int = 1
+    hint: str = ""
+
+    def __str__(self) -> str:  # one line, with the hint when there is one
+        msg = super().__str__()
+        return f"{msg} ({self.hint})" if self.hint and self.hint not in msg else msg
+
+
+class UsageError(AlphaTraceError, ValueError):
+    """A bad option or value given by the user (exit code 2)."""
+
+    exit_code = 2
+
+
+class ConfigError(UsageError):
+    """An invalid config key or value; the message names the valid ones."""
+
+    def __init__(self, key: str, value: object, valid: str) -> None:
+        self.key, self.value, self.valid = key, value, valid
+        super().__init__(f"invalid value {value!r} for {key!r}: {valid}")
+
+
+class UnknownTaskError(UsageError, KeyError):
+    """A task id that no task registry knows."""
+
+    def __init__(self, task_id: str) -> None:
+        self.task_id = task_id
+        UsageError.__init__(self, f"unknown task {task_id!r}; run `alpha-trace tasks` to list the known ones")
+
+    __str__ = AlphaTraceError.__str__
+
+
+class ActionSyntaxError(AlphaTraceError, ValueError):
+    """An action string that is not in DESIGN.md's action language."""
+
+    def __init__(self, text: str, reason: str) -> None:
+        self.text, self.reason = text, reason
+        super().__init__(f"not an action: {text!r} ({reason})")
+
+
+class EnvironmentFailure(AlphaTraceError, RuntimeError):
+    """An environment could not reset, step, restore or evaluate."""
+
+
+class LLMError(AlphaTraceError, RuntimeError):
+    """A model call failed after its retries."""
+
+
+class MissingDependencyError(AlphaTraceError, ImportError):
+    """An optional dependency is not installed; the message gives the install line."""
+
+    def __init__(self, feature: str, install: str) -> None:
+        self.feature, self.install = feature, install
+        super().__init__(f"{feature} needs an optional dependency: run `{install}`")

@@ -1,0 +1,288 @@
+"""Events: the past-tense facts a search emits, and their JSON codec.
+
+The event stream is the contract between the search and everything downstream (recorder,
+replay, viz, analysis). Each event carries a deterministic ``seq`` and its ``iteration``.
+``to_dict``/``from_dict`` are exact inverses on every event kind; ``comparable`` drops the
+fields the determinism rules leave out of comparisons.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import types
+import typing
+from dataclasses import dataclass, field
+from typing import Any
+
+__all__ = [
+    "Event",
+    "CandidateStat",
+    "SelectionStep",
+    "Candidate",
+    "NodeUpdate",
+    "RunStarted",
+    "ObservationCaptured",
+    "NodeSelected",
+    "LLMCalled",
+    "NodeExpanded",
+    "ActionExecuted",
+    "NodeEvaluated",
+    "ReflectionMade",
+    "Backpropagated",
+    "IterationFinished",
+    "RunFinished",
+    "EVENT_TYPES",
+    "VOLATILE_FIELDS",
+    "kind_of",
+    "to_dict",
+    "from_dict",
+    "comparable",
+]
+
+_F = dict(frozen=True, slots=True, kw_only=True)
+
+
+@dataclass(**_F)
+class Event:
+    """Base of every event."""
+
+    seq: int
+    iteration: int
+
+
+# ---- nested records -------------------------------------------------------------------
+@dataclass(**_F)
+class CandidateStat:
+    """One child's statistics at a selection step."""
+
+    node: str
+    q: float
+    n: int
+    q_max: float
+    uct: float | None  # None when the child cannot be selected
+    selectable: bool
+
+
+@dataclass(**_F)
+class SelectionStep:
+    """One level of the selection descent: every child considered, and the winner."""
+
+    node: str
+    candidates: tuple[CandidateStat, ...]
+    winner: str | None
+
+
+@dataclass(**_F)
+class Candidate:
+    """One of the K proposals of an expansion."""
+
+    slot: int
+    action: str  # first atomic action, as grounded
+    key: str  # φ's normalised key of that action
+    plan: str
+    duplicate_of: int | None  # slot of the admitted sibling it duplicates
+    child: str | None  # node id given to an admitted candidate
+
+
+@dataclass(**_F)
+class NodeUpdate:
+    """One node's statistics before and after a backup."""
+
+    node: str
+    q_before: float
+    n_before: int
+    q_after: float
+    n_after: int
+
+
+# ---- events --------------------------------------------------------------------------
+@dataclass(**_F)
+class RunStarted(Event):
+    run_id: str
+    task: dict[str, Any]
+    config: dict[str, Any]
+    options: dict[str, Any]
+    seed: int
+    versions: dict[str, str]
+
+
+@dataclass(**_F)
+class ObservationCaptured(Event):
+    node: str
+    prefix: tuple[str, ...]  # every atomic action from the root's reset to this state
+    screenshot: str  # sha256 of the PNG bytes
+    size: int
+    width: int
+    height: int
+    a11y_digest: str
+    a11y_text: str
+
+
+@dataclass(**_F)
+class NodeSelected(Event):
+    path: tuple[str, ...]
+    steps: tuple[SelectionStep, ...]
+    leaf: str
+
+
+@dataclass(**_F)
+class LLMCalled(Event):
+    key: str
+    purpose: str
+    source: str
+    model: str
+    node: str
+    sample: int
+    chunk_step: int
+    attempt: int
+    messages: tuple[dict[str, Any], ...]
+    params: dict[str, Any]
+    response: str
+    usage: dict[str, int]
+    latency_s: float
+    finish_reason: str
+    error: str | None
+
+
+@dataclass(**_F)
+class NodeExpanded(Event):
+    node: str
+    candidates: tuple[Candidate, ...]
+    abandoned: bool = False
+    reason: str = ""
+
+
+@dataclass(**_F)
+class ActionExecuted(Event):
+    node: str
+    step: int
+    action: str
+    valid: bool
+    obs_before: str
+    obs_after: str
+    reward: float
+    done: bool
+    info: dict[str, Any]
+    duration_s: float
+
+
+@dataclass(**_F)
+class NodeEvaluated(Event):
+    node: str  # the parent whose children were judged
+    judge: str
+    children: tuple[str, ...]
+    scores: tuple[float, ...]
+    reasons: tuple[str, ...]
+    errors: tuple[bool, ...]
+
+
+@dataclass(**_F)
+class ReflectionMade(Event):
+    node: str
+    case: str  # "off_track", "on_track" or "done"
+    text: str
+    alerts: tuple[str, ...]
+
+
+@dataclass(**_F)
+class Backpropagated(Event):
+    node: str  # the expanded node
+    value: float  # V_new
+    updates: tuple[NodeUpdate, ...]
+
+
+@dataclass(**_F)
+class IterationFinished(Event):
+    tree_size: int
+    best_value: float
+    best_path: tuple[str, ...]
+
+
+@dataclass(**_F)
+class RunFinished(Event):
+    outcome: str  # success, failure, error
+    stop_reason: str  # accepted, exhausted, depth_limit, budget, error
+    score: float | None
+    final_path: tuple[str, ...]
+    final_actions: tuple[str, ...]
+    totals: dict[str, Any]
+    error: str | None = None
+
+
+EVENT_TYPES: dict[str, type[Event]] = {
+    cls.__name__: cls
+    for cls in (RunStarted, ObservationCaptured, NodeSelected, LLMCalled, NodeExpanded, ActionExecuted,
+                NodeEvaluated, ReflectionMade, Backpropagated, IterationFinished, RunFinished)
+}
+
+# Fields left out of every comparison (determinism rules): wall clock, run id, versions, options.
+VOLATILE_FIELDS: dict[str, frozenset[str]] = {
+    "RunStarted": frozenset({"run_id", "versions", "options"}),
+    "LLMCalled": frozenset({"latency_s"}),
+    "ActionExecuted": frozenset({"duration_s"}),
+}
+_VOLATILE_TOTALS = frozenset({"wall_s", "llm_latency_s"})
+
+
+def kind_of(event: Event) -> str:
+    return type(event).__name__
+
+
+def _encode(value: Any) -> Any:
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {f.name: _encode(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, (list, tuple)):
+        return [_encode(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): _encode(v) for k, v in value.items()}
+    return value
+
+
+def to_dict(event: Event) -> dict[str, Any]:
+    """JSON-ready dict with a ``kind`` field."""
+    out = _encode(event)
+    out["kind"] = kind_of(event)
+    return out
+
+
+_HINTS: dict[type, dict[str, Any]] = {}
+
+
+def _hints(cls: type) -> dict[str, Any]:
+    if cls not in _HINTS:
+        _HINTS[cls] = typing.get_type_hints(cls)
+    return _HINTS[cls]
+
+
+def _decode(tp: Any, value: Any) -> Any:
+    if value is None:
+        return None
+    origin = typing.get_origin(tp)
+    if origin in (typing.Union, types.UnionType):
+        args = [a for a in typing.get_args(tp) if a is not type(None)]
+        return _decode(args[0], value) if len(args) == 1 else value
+    if origin is tuple:
+        (inner, *_rest) = typing.get_args(tp)
+        return tuple(_decode(inner, v) for v in value)
+    if isinstance(tp, type) and dataclasses.is_dataclass(tp):
+        hints = _hints(tp)
+        return tp(**{f.name: _decode(hints[f.name], value[f.name]) for f in dataclasses.fields(tp) if f.name in value})
+    if tp is float and isinstance(value, int):
+        return float(value)
+    return value
+
+
+def from_dict(data: dict[str, Any]) -> Event:
+    """Inverse of ``to_dict``; raises KeyError for an unknown kind."""
+    cls = EVENT_TYPES[data["kind"]]
+    return _decode(cls, data)
+
+
+def comparable(event: Event | dict[str, Any]) -> dict[str, Any]:
+    """The event as a dict without the fields that comparisons leave out."""
+    data = to_dict(event) if isinstance(event, Event) else dict(event)
+    for name in VOLATILE_FIELDS.get(data["kind"], ()):
+        data.pop(name, None)
+    if data["kind"] == "RunFinished" and isinstance(data.get("totals"), dict):
+        data["totals"] = {k: v for k, v in data["totals"].items() if k not in _VOLATILE_TOTALS}
+    return data

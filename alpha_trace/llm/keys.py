@@ -1,0 +1,50 @@
+"""Call keys and per-call seeds: what makes a request the same request.
+
+The key of a call is the sha256 of its canonical request. ``KEY_FIELDS`` lists what goes in,
+``KEY_EXCLUDES`` what is left out on purpose, so a miss can be explained field by field.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from typing import Any
+
+from alpha_trace.llm.types import LLMRequest
+
+__all__ = ["KEY_FIELDS", "KEY_EXCLUDES", "canonical_request", "call_key", "derive_seed"]
+
+KEY_FIELDS = ("model", "messages", "params", "purpose", "sample")
+# Left out of the key: how a call is transported, never what is asked.
+KEY_EXCLUDES = ("timeout", "retries", "max_retries", "base_url", "api_key", "request_id", "headers", "images")
+
+
+def canonical_request(request: LLMRequest) -> dict[str, Any]:
+    """The key's components as a JSON-ready dict (images appear by content hash only)."""
+    params = {k: v for k, v in sorted(request.params.items()) if k not in KEY_EXCLUDES}
+    return {
+        "model": request.model,
+        "messages": [dict(m) for m in request.messages],
+        "params": params,
+        "purpose": request.purpose,
+        "sample": request.sample,
+    }
+
+
+def call_key(request: LLMRequest) -> str:
+    """sha256 of the canonical request."""
+    blob = json.dumps(canonical_request(request), sort_keys=True, separators=(",", ":"), ensure_ascii=False)
+    return hashlib.sha256(blob.encode("utf-8")).hexdigest()
+
+
+def derive_seed(run_seed: int, node: str, purpose: str, sample: int, chunk_step: int, attempt: int = 0) -> int:
+    """A call's sampling seed from its content, never from a counter.
+
+    ``attempt`` (a judge retry) is appended only when non-zero, so first attempts keep the
+    five-part form of DESIGN.md.
+    """
+    parts = [str(run_seed), node, purpose, str(sample), str(chunk_step)]
+    if attempt:
+        parts.append(f"attempt{attempt}")
+    digest = hashlib.sha256("\x1f".join(parts).encode("utf-8")).digest()
+    return int.from_bytes(digest[:4], "big") & 0x7FFFFFFF
