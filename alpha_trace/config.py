@@ -28,7 +28,7 @@ class SearchConfig:
     accept: float = 0.9
     deep_alert_depth: int = 8
     infeasible_depth: int = 17
-    max_depth: int = 30
+    max_depth: int = 20
     seed: int = 0
     oracle_stop: bool = False
 

@@ -1,0 +1,129 @@
+"""The scripted model's narrator, judges and reflection: reading change reports and element lists."""
+
+from __future__ import annotations
+
+import json
+import math
+import random
+import re
+
+from alpha_trace.a11y import A11yNode, parse_tree
+from alpha_trace.actions import try_parse_action
+from alpha_trace.llm.scripted.reading import candidate_blocks, find, sections
+from alpha_trace.llm.scripted.skill import Skill
+from alpha_trace.llm.scripted.text import Goal, completion, read_goal, relevance
+
+__all__ = ["narrate", "judge", "judge_independent", "reflect", "progress_score"]
+
+
+def _key(n: A11yNode) -> tuple[str, str]:
+    return n.role, n.name
+
+
+def diff_lines(before: list[A11yNode], after: list[A11yNode]) -> list[str]:
+    """Human-readable changes between two element lists."""
+    b = {_key(n): n for n in before}
+    a = {_key(n): n for n in after}
+    lines = []
+    added = [n for k, n in a.items() if k not in b]
+    removed = [n for k, n in b.items() if k not in a]
+    for n in added:
+        if n.role in ("window", "dialog", "menu", "alert", "panel", "list"):
+            lines.append(f"- a {n.role} '{n.name}' appeared")
+    named = [f"'{n.name}'" for n in added if n.role not in ("window", "dialog", "menu", "alert", "panel") and n.name]
+    if named:
+        lines.append(f"- {len(named)} elements appeared: {', '.join(named[:8])}")
+    for n in removed:
+        if n.role in ("window", "dialog", "menu", "alert"):
+            lines.append(f"- the {n.role} '{n.name}' closed")
+    if len(removed) > 3:
+        lines.append(f"- {len(removed)} elements disappeared")
+    for k, n in a.items():
+        if k in b:
+            old = b[k]
+            gained = sorted(set(n.states) - set(old.states) - {"focused"})
+            lost = sorted(set(old.states) - set(n.states) - {"focused"})
+            if gained or lost:
+                change = ", ".join([f"became {s}" for s in gained] + [f"is no longer {s}" for s in lost])
+                lines.append(f"- the {n.role} '{n.name}' {change}")
+            if n.value != old.value:
+                lines.append(f"- the {n.role} '{n.name}' now reads '{n.value}'")
+    return lines
+
+
+def narrate(text: str, rng: random.Random, skill: Skill) -> str:
+    parts = sections(text)
+    lines = diff_lines(parse_tree(find(parts, "screen elements before")), parse_tree(find(parts, "screen elements after")))
+    if lines and rng.random() < skill.narrator_miss_rate:
+        lines.pop(rng.randrange(len(lines)))
+    body = "\n".join(lines) if lines else "- no visible change"
+    return f"(thoughts)\nI compared the two screens around the marked action.\n(answer)\n{body}\n"
+
+
+def progress_score(goal: Goal, actions: str, changes: str, before: list[A11yNode], after: list[A11yNode]) -> float:
+    """How far one candidate moved the task, in [-1, 1], before any noise."""
+    last = try_parse_action(actions.split(" ; ")[-1].strip()) if actions else None
+    c_after = completion(goal, after)
+    if last is not None and last.name == "done":
+        return -0.45 + 1.4 * c_after
+    if last is not None and last.name == "fail":
+        best = max((relevance(goal, f"{n.name} {n.value}") for n in after), default=0.0)
+        return 0.35 - 0.5 * min(best, 1.5)
+    if "no visible change" in changes or not changes.strip():
+        return -0.35
+    c_before = completion(goal, before)
+    top = lambda nodes: sum(sorted((relevance(goal, f"{n.name} {n.value}") for n in nodes), reverse=True)[:3])
+    moved = relevance(goal, changes)
+    score = 0.05 + 0.25 * math.tanh(top(after) - top(before)) + 0.3 * math.tanh(moved) + 0.9 * (c_after - c_before)
+    return max(-1.0, min(1.0, score))
+
+
+def _judge_parts(text: str) -> tuple[Goal, list[A11yNode], list[dict[str, str]]]:
+    parts = sections(text)
+    goal = read_goal(find(parts, "task"))
+    start = find(parts, "starting screen elements").split("There are")[0].split("### Candidate")[0]
+    return goal, parse_tree(start), candidate_blocks(text)
+
+
+def judge(text: str, rng: random.Random, skill: Skill) -> str:
+    goal, before, blocks = _judge_parts(text)
+    shared = rng.gauss(0, skill.judge_shared_sigma)
+    scores = []
+    for block in blocks:
+        base = progress_score(goal, block["actions"], block["changes"], before, parse_tree(block["after"]))
+        scores.append(round(max(-1.0, min(1.0, base + shared + rng.gauss(0, skill.judge_item_sigma))), 3))
+    if len(scores) > 1 and rng.random() < skill.malformed_rate:
+        scores = scores[:-1]
+    return json.dumps(scores)
+
+
+def judge_independent(text: str, rng: random.Random, skill: Skill) -> str:
+    goal, before, blocks = _judge_parts(text)
+    block = blocks[0] if blocks else {"actions": "", "changes": "", "after": ""}
+    after = parse_tree(block["after"])
+    # The independent judge gets no change report: it compares the two element lists itself.
+    changes = "changed" if [(_key(n), n.states, n.value) for n in after] != [(_key(n), n.states, n.value) for n in before] else ""
+    base = progress_score(goal, block["actions"], changes, before, after)
+    score = math.tanh(skill.independent_gain * base) + rng.gauss(0, skill.independent_sigma)
+    return json.dumps([round(max(-1.0, min(1.0, score)), 3)])
+
+
+_STEP = re.compile(r"^\s*\d+\.\s*(.*?)\s*->\s*(.*?)\s*\[score ([-+]?\d*\.?\d+)\]\s*$")
+
+
+def reflect(text: str, rng: random.Random, skill: Skill) -> str:
+    parts = sections(text)
+    goal = read_goal(find(parts, "task"))
+    nodes = parse_tree(find(parts, "screen elements now"))
+    steps = [m.groups() for m in (_STEP.match(ln) for ln in find(parts, "path so far").splitlines()) if m]
+    if completion(goal, nodes) >= 0.99:
+        return "CASE: done\nThe screen shows what the task asks for."
+    stalled = [s for s in steps[-2:] if "no visible change" in s[1]]
+    actions = [s[0] for s in steps]
+    repeated = len(actions) >= 2 and actions[-1] == actions[-2]
+    low = steps and float(steps[-1][2]) < 0.0
+    if stalled or repeated or low:
+        why = ("the last steps changed nothing on screen" if stalled else
+               "the same action was repeated" if repeated else "the last step was judged to move away from the goal")
+        return f"CASE: off_track\nThe path is not going to plan: {why}. Something different is needed."
+    return "CASE: on_track\nThe path is making progress; continue in the same direction."

@@ -1,0 +1,114 @@
+"""Reading text as the scripted model does: tokens, crude stems, the instruction's targets, relevance."""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+
+from alpha_trace.a11y import A11yNode
+
+__all__ = ["tokens", "stem", "Goal", "read_goal", "relevance", "realised", "completion"]
+
+_STOP = frozenset("""a an the to of in on for and or my me i you can could please help make set when look stuff up it
+is be with as at by from this that into so all any your its do get want would like need now then there their them
+main new current using use via just also should must will which what where how our we us named called
+""".split())
+_WORD = re.compile(r"[a-z0-9]+(?:[.\-_][a-z0-9]+)*")
+_QUOTED = re.compile(r"'([^']+)'|\"([^\"]+)\"")
+_NEGATIONS = ("disable", "turn off", "uncheck", "switch off", "deselect", "stop")
+_REMOVALS = ("delete", "remove", "trash", "discard")
+ON_STATES = frozenset({"checked", "selected", "on", "pressed"})
+_ON_WORDS = frozenset({"on", "enabled", "yes", "true", "active", "default"})
+_OFF_WORDS = frozenset({"off", "disabled", "no", "false", "inactive"})
+
+
+def stem(word: str) -> str:
+    for suffix in ("ing", "ed", "es", "s"):
+        if len(word) > len(suffix) + 3 and word.endswith(suffix):
+            return word[: -len(suffix)]
+    return word
+
+
+def tokens(text: str) -> list[str]:
+    """Lower-case content words, stemmed; dotted names such as report.txt stay whole."""
+    out = []
+    for word in _WORD.findall(text.lower()):
+        if word not in _STOP:
+            out.append(stem(word))
+    return out
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Goal:
+    """What the model takes the instruction to ask for."""
+
+    words: frozenset[str]  # stemmed content words
+    specific: frozenset[str]  # stemmed names, numbers and quoted words: they weigh double
+    quoted: tuple[str, ...]  # exact texts to type or find
+    negated: bool  # the instruction asks to turn something off
+    removal: bool  # the instruction asks to delete something
+
+
+def read_goal(instruction: str) -> Goal:
+    quoted = tuple(a or b for a, b in _QUOTED.findall(instruction))
+    specific: set[str] = set()
+    for q in quoted:
+        specific.update(tokens(q))
+    for i, raw in enumerate(re.findall(r"[A-Za-z0-9][\w.\-]*", _QUOTED.sub(" ", instruction))):
+        if (raw[0].isupper() and i > 0 and raw not in ("I",)) or raw[0].isdigit():
+            specific.update(tokens(raw))
+    low = instruction.lower()
+    return Goal(words=frozenset(tokens(_QUOTED.sub(" ", instruction))) | frozenset(specific),
+                specific=frozenset(specific), quoted=quoted,
+                negated=any(n in low for n in _NEGATIONS), removal=any(r in low for r in _REMOVALS))
+
+
+def relevance(goal: Goal, text: str) -> float:
+    """Weighted overlap of the goal's words with a text, damped by the text's length."""
+    toks = tokens(text)
+    if not toks:
+        return 0.0
+    hit = 0.0
+    for t in set(toks):
+        if t in goal.specific:
+            hit += 2.0
+        elif t in goal.words:
+            hit += 1.0
+    low = text.lower()
+    for q in goal.quoted:
+        if q.lower() == low.strip():
+            hit += 2.0
+    return hit / math.sqrt(len(toks))
+
+
+def realised(goal: Goal, target: str, nodes: list[A11yNode]) -> bool:
+    """Whether one target of the goal shows as done on screen."""
+    matches = [n for n in nodes if target in tokens(n.name) or target in tokens(n.value)
+               or (target.lower() in n.value.lower() and len(target) > 3)]
+    if goal.removal:
+        return not matches
+    for n in matches:
+        status = set(_WORD.findall(n.name.split(":", 1)[1].lower())) if ":" in n.name else set()
+        if status & (_OFF_WORDS if goal.negated else _ON_WORDS):
+            return True  # a status line such as "Sprinkler: on"
+        on = bool(ON_STATES & set(n.states))
+        if goal.negated:
+            if n.role in ("check-box", "toggle-button", "radio-button") and not on:
+                return True
+            continue
+        if on or (n.role in ("text-field", "combo-box", "cell", "spin-button") and target in tokens(n.value)):
+            return True
+    return False
+
+
+def completion(goal: Goal, nodes: list[A11yNode]) -> float:
+    """The fraction of the goal's targets realised on screen, halved while a dialog is open."""
+    targets = sorted(goal.specific) if goal.specific else sorted(goal.words)
+    if not targets:
+        return 0.0
+    done = sum(1 for t in targets if realised(goal, t, nodes))
+    c = done / len(targets)
+    if any(n.role in ("dialog", "alert") for n in nodes):
+        c *= 0.5
+    return c

@@ -1,0 +1,198 @@
+"""Agent Alpha: the search loop. Each phase is its own function; the loop only sequences them."""
+
+from __future__ import annotations
+
+import time
+import uuid
+from dataclasses import dataclass
+from typing import Callable
+
+from alpha_trace import __version__
+from alpha_trace.config import RunOptions, SearchConfig
+from alpha_trace.env import Environment, TaskSpec
+from alpha_trace.events import Backpropagated, IterationFinished, NodeExpanded, NodeSelected, RunFinished, RunStarted
+from alpha_trace.llm.types import LLMClient
+from alpha_trace.search.backup import backpropagate
+from alpha_trace.search.calls import Caller, CallSkipped
+from alpha_trace.search.context import EnvPool, RunContext
+from alpha_trace.search.evaluation import judge, narrate
+from alpha_trace.search.events_out import EventLog
+from alpha_trace.search.expansion import admit, execute, propose, record_observation, reflect
+from alpha_trace.search.outcome import best_value, final_leaf
+from alpha_trace.search.selection import select
+from alpha_trace.sink import EventSink
+from alpha_trace.tree import Node, Tree
+
+__all__ = ["AgentAlpha", "SearchResult", "STOP_REASONS", "OUTCOMES"]
+
+STOP_REASONS = ("accepted", "exhausted", "depth_limit", "budget", "error")
+OUTCOMES = ("success", "failure", "error")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class SearchResult:
+    outcome: str
+    stop_reason: str
+    score: float | None
+    final_path: tuple[str, ...]
+    final_actions: tuple[str, ...]
+    iterations: int
+    nodes: int
+    llm_calls: int
+    tokens: int
+    wall_s: float
+    abandoned: int
+    error: str | None = None
+
+
+class AgentAlpha:
+    """Runs one search over one task and emits its events to a sink."""
+
+    def __init__(self, *, task: TaskSpec, config: SearchConfig, client: LLMClient,
+                 env_factory: Callable[[], Environment], sink: EventSink, options: RunOptions | None = None,
+                 run_id: str | None = None, versions: dict[str, str] | None = None) -> None:
+        self.task, self.config, self.client, self.env_factory, self.sink = task, config, client, env_factory, sink
+        self.options = options or RunOptions()
+        self.run_id = run_id or uuid.uuid4().hex
+        self.versions = {"alpha_trace": __version__, **(versions or {})}
+        self.tree: Tree | None = None
+
+    def run(self) -> SearchResult:
+        t0 = time.perf_counter()
+        log = EventLog(self.sink)
+        cfg = self.config
+        log.emit(RunStarted, run_id=self.run_id, task=_task_dict(self.task), config=cfg.to_dict(),
+                 options=self.options.to_dict(), seed=cfg.seed, versions=self.versions)
+        envs = EnvPool(self.env_factory, self.options.workers, self.task, cfg.seed)
+        ctx = RunContext(task=self.task, config=cfg, caller=Caller(self.client, cfg.seed), envs=envs, log=log,
+                         workers=self.options.workers)
+        self.tree = ctx.tree
+        stop, error, abandoned = "budget", None, 0
+        try:
+            root = ctx.tree.root
+            obs = envs.first_observation
+            assert obs is not None
+            root.screenshot = record_observation(ctx, log, root.id, (), obs)
+            root.a11y = obs.a11y_tree
+            for iteration in range(1, cfg.iterations + 1):
+                log.iteration = iteration
+                stop_now, was_abandoned = self._iterate(ctx)
+                abandoned += was_abandoned
+                self._finish_iteration(ctx)
+                if stop_now:
+                    stop = stop_now
+                    break
+            leaf = final_leaf(ctx.tree)
+            score = self._evaluate(ctx, leaf)
+            outcome = "success" if score >= 1.0 else "failure"
+        except Exception as exc:  # any failure ends the run as an error, with what was recorded kept
+            stop, error, outcome, score = "error", f"{type(exc).__name__}: {exc}", "error", None
+            leaf = ctx.tree.root
+        finally:
+            ctx.close()
+        wall = time.perf_counter() - t0
+        totals = ctx.caller.totals
+        final = ctx.tree.path(leaf.id)
+        result = SearchResult(
+            outcome=outcome, stop_reason=stop, score=score, final_path=tuple(n.id for n in final),
+            final_actions=leaf.prefix, iterations=log.iteration, nodes=len(ctx.tree), llm_calls=totals.calls,
+            tokens=totals.prompt_tokens + totals.completion_tokens, wall_s=wall, abandoned=abandoned, error=error,
+        )
+        log.emit(RunFinished, outcome=outcome, stop_reason=stop, score=score, final_path=result.final_path,
+                 final_actions=result.final_actions, error=error,
+                 totals={"llm_calls": totals.calls, "prompt_tokens": totals.prompt_tokens,
+                         "completion_tokens": totals.completion_tokens, "nodes": len(ctx.tree),
+                         "iterations": log.iteration, "abandoned": abandoned, "by_source": dict(totals.by_source),
+                         "wall_s": wall, "llm_latency_s": totals.latency_s})
+        self.sink.flush()
+        return result
+
+    # ---- one iteration ---------------------------------------------------------------
+    def _iterate(self, ctx: RunContext) -> tuple[str | None, int]:
+        """One iteration is one trajectory: select a leaf by Alpha-UCT, then expand, evaluate and back
+        up, continuing down the best new child until a terminal is created or the depth limit is met.
+        Returns (stop reason or None, number of abandoned expansions)."""
+        cfg = ctx.config
+        sel = select(ctx.tree, cfg.c, cfg.backup)
+        ctx.log.emit(NodeSelected, path=sel.path, steps=sel.steps, leaf=sel.leaf or "")
+        if sel.leaf is None:
+            return "exhausted", 0
+        leaf = ctx.tree[sel.leaf]
+        if leaf.depth >= cfg.max_depth:
+            return "depth_limit", 0
+        while True:
+            children = self._expand(ctx, leaf)
+            if children is None:
+                return None, 1
+            if any(ch.terminal and ch.value >= cfg.accept for ch in children):
+                return "accepted", 0
+            if cfg.oracle_stop and self._oracle(ctx, children):
+                return "accepted", 0
+            best = max(children, key=lambda ch: ch.value)
+            if best.terminal or best.depth >= cfg.max_depth:
+                return None, 0
+            leaf = best
+
+    def _expand(self, ctx: RunContext, leaf: Node) -> list[Node] | None:
+        """Reflect, propose, de-duplicate, execute, narrate, judge, back up. None when abandoned."""
+        cfg = ctx.config
+        try:
+            guidance = reflect(ctx, leaf)
+            proposals = propose(ctx, leaf, guidance)
+            if isinstance(proposals, CallSkipped):
+                raise proposals
+            admitted = admit(ctx, leaf, proposals)
+            failure = execute(ctx, leaf, admitted, guidance)
+            if failure is not None:
+                raise failure
+            children = [(p.slot, node) for p, node in admitted]
+            if cfg.judge == "comparative":
+                failure = narrate(ctx, leaf, children)
+                if failure is not None:
+                    raise failure
+            judged = judge(ctx, leaf, children)
+            if isinstance(judged, CallSkipped):
+                raise judged
+        except CallSkipped as skipped:
+            self._abandon(ctx, leaf, skipped)
+            return None
+        scores, _errors = judged
+        for (_slot, child), v in zip(children, scores):
+            child.value, child.q, child.n, child.vmax = v, v, 1, v
+        v_new, updates = backpropagate(ctx.tree, leaf.id, list(scores), cfg.backup)
+        ctx.log.emit(Backpropagated, node=leaf.id, value=v_new, updates=updates)
+        return [ch for _s, ch in children]
+
+    def _abandon(self, ctx: RunContext, leaf: Node, skipped: CallSkipped) -> None:
+        for child_id in list(leaf.children):
+            del ctx.tree.nodes[child_id]
+        leaf.children.clear()
+        leaf.expanded = False
+        leaf.abandoned = True
+        ctx.log.emit(NodeExpanded, node=leaf.id, candidates=(), abandoned=True,
+                     reason=f"{skipped.purpose} call skipped (key {skipped.key[:16]})")
+
+    def _finish_iteration(self, ctx: RunContext) -> None:
+        leaf = final_leaf(ctx.tree)
+        ctx.log.emit(IterationFinished, tree_size=len(ctx.tree), best_value=best_value(ctx.tree),
+                     best_path=ctx.tree.path_ids(leaf.id))
+        self.sink.flush()
+
+    def _evaluate(self, ctx: RunContext, leaf: Node) -> float:
+        """The task's evaluator, once, on the final path (restored first)."""
+        with ctx.envs.lease() as env:
+            env.restore(leaf.prefix)
+            return float(env.evaluate())
+
+    def _oracle(self, ctx: RunContext, children: list[Node]) -> bool:
+        """oracle_stop (upper-bound studies only): the evaluator may end the search."""
+        for child in children:
+            if child.terminal and self._evaluate(ctx, child) >= 1.0:
+                child.value = max(child.value, ctx.config.accept)
+                return True
+        return False
+
+
+def _task_dict(task: TaskSpec) -> dict:
+    return {"id": task.id, "instruction": task.instruction, "environment": task.environment, "domain": task.domain,
+            "difficulty": task.difficulty, "expected_steps": task.expected_steps, "feasible": task.feasible}

@@ -1,0 +1,90 @@
+"""What every phase of one run shares: the tree, the caller, environments, images and the event log."""
+
+from __future__ import annotations
+
+import queue
+import threading
+from concurrent.futures import ThreadPoolExecutor
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from typing import Callable, Iterator, TypeVar
+
+from alpha_trace.config import SearchConfig
+from alpha_trace.env import Environment, Observation, TaskSpec
+from alpha_trace.search.calls import Caller
+from alpha_trace.search.events_out import EventLog, SlotBuffer
+from alpha_trace.tree import Tree
+
+__all__ = ["RunContext", "EnvPool"]
+
+T = TypeVar("T")
+
+
+class EnvPool:
+    """One environment instance per worker; any instance can serve any slot (restore is exact)."""
+
+    def __init__(self, factory: Callable[[], Environment], count: int, task: TaskSpec, seed: int) -> None:
+        self._free: queue.Queue[Environment] = queue.Queue()
+        self.all: list[Environment] = []
+        self.first_observation: Observation | None = None
+        for _ in range(count):
+            env = factory()
+            obs = env.reset(task, seed)
+            if self.first_observation is None:
+                self.first_observation = obs
+            self.all.append(env)
+            self._free.put(env)
+
+    @contextmanager
+    def lease(self) -> Iterator[Environment]:
+        env = self._free.get()
+        try:
+            yield env
+        finally:
+            self._free.put(env)
+
+    def close(self) -> None:
+        for env in self.all:
+            env.close()
+
+
+@dataclass
+class RunContext:
+    task: TaskSpec
+    config: SearchConfig
+    caller: Caller
+    envs: EnvPool
+    log: EventLog
+    workers: int
+    tree: Tree = field(default_factory=Tree)
+    images: dict[str, bytes] = field(default_factory=dict)
+    _pool: ThreadPoolExecutor | None = None
+    _lock: threading.Lock = field(default_factory=threading.Lock)
+
+    def remember(self, digest: str, data: bytes) -> None:
+        with self._lock:
+            self.images.setdefault(digest, data)
+
+    def parallel(self, fn: Callable[[int, SlotBuffer], T], slots: list[int]) -> list[tuple[T | BaseException, SlotBuffer]]:
+        """Run fn for each slot (in the pool when workers > 1); results and buffers in slot order.
+        An exception is returned in place of the result so every slot's events still merge."""
+        buffers = [SlotBuffer() for _ in slots]
+
+        def guarded(i: int) -> T | BaseException:
+            try:
+                return fn(slots[i], buffers[i])
+            except Exception as exc:  # returned, then re-raised or handled by the phase
+                return exc
+
+        if self.workers <= 1 or len(slots) <= 1:
+            results = [guarded(i) for i in range(len(slots))]
+        else:
+            if self._pool is None:
+                self._pool = ThreadPoolExecutor(max_workers=self.workers, thread_name_prefix="alpha-slot")
+            results = list(self._pool.map(guarded, range(len(slots))))
+        return list(zip(results, buffers))
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
+        self.envs.close()

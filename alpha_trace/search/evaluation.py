@@ -1,0 +1,87 @@
+"""Evaluation: narration, then the comparative judge (one joint call) or the independent judge."""
+
+from __future__ import annotations
+
+import re
+
+from alpha_trace.events import NodeEvaluated
+from alpha_trace.marks import last_point, mark_actions, zoom_crop
+from alpha_trace.search.calls import CallSkipped, Output
+from alpha_trace.search.context import RunContext
+from alpha_trace.search.events_out import SlotBuffer
+from alpha_trace.search.expansion import _first_failure
+from alpha_trace.search.judging import parse_scores
+from alpha_trace.search.messages import independent_prompt, judge_prompt, narrate_prompt
+from alpha_trace.tree import Node
+
+__all__ = ["narrate", "judge", "parse_facts"]
+
+_ANSWER = re.compile(r"\(answer\)(.*)", re.S | re.I)
+
+
+def parse_facts(text: str) -> str:
+    """The narrator's list of changes (the part after ``(answer)``), or the whole text."""
+    m = _ANSWER.search(text or "")
+    body = (m.group(1) if m else text or "").replace("(answer)", "").strip()
+    return body
+
+
+def narrate(ctx: RunContext, leaf: Node, children: list[tuple[int, Node]]) -> CallSkipped | None:
+    """One narrator call per child, in parallel: before screenshot with the marks, the after screenshot
+    and a zoomed crop around the last pointer action."""
+    before_png = ctx.images[leaf.screenshot]
+
+    def one(index: int, buf: SlotBuffer) -> None:
+        slot, child = children[index]
+        after_png = ctx.images[child.screenshot]
+        point = last_point(child.actions)
+        zoom = zoom_crop(after_png, point) if point else None
+        messages, images = narrate_prompt(child.actions, leaf.a11y, child.a11y, mark_actions(before_png, child.actions),
+                                          after_png, zoom)
+        resp = ctx.caller.call(buf, purpose="narrate", node=leaf.id, sample=slot, chunk_step=0,
+                               messages=messages, images=images)
+        child.facts = parse_facts(resp.text)
+
+    results = ctx.parallel(one, list(range(len(children))))
+    ctx.log.merge([buf for _r, buf in results])
+    return _first_failure(results)
+
+
+def _scored(ctx: RunContext, out: Output, leaf: Node, sample: int, prompt, count: int) -> tuple[list[float], bool]:
+    """One judge call with one retry on an unusable answer; 0.0 with the error flag after that."""
+    messages, images = prompt
+    for attempt in (0, 1):
+        resp = ctx.caller.call(out, purpose="judge", node=leaf.id, sample=sample, chunk_step=0,
+                               messages=messages, images=images, attempt=attempt)
+        scores = parse_scores(resp.text, count)
+        if scores is not None:
+            return scores, False
+    return [0.0] * count, True
+
+
+def judge(ctx: RunContext, leaf: Node, children: list[tuple[int, Node]]) -> CallSkipped | tuple[list[float], list[bool]]:
+    """Score the new siblings; emits NodeEvaluated."""
+    parent_png = ctx.images[leaf.screenshot]
+    kind = ctx.config.judge
+    if kind == "comparative":
+        prompt = judge_prompt(ctx.task.instruction, leaf, parent_png,
+                              [(ch, ctx.images[ch.screenshot]) for _s, ch in children])
+        scores, error = _scored(ctx, ctx.log, leaf, 0, prompt, len(children))
+        errors = [error] * len(children)
+    else:
+        def one(index: int, buf: SlotBuffer) -> tuple[float, bool]:
+            slot, child = children[index]
+            prompt = independent_prompt(ctx.task.instruction, leaf, parent_png, child, ctx.images[child.screenshot])
+            values, err = _scored(ctx, buf, leaf, slot, prompt, 1)
+            return values[0], err
+
+        results = ctx.parallel(one, list(range(len(children))))
+        ctx.log.merge([buf for _r, buf in results])
+        failure = _first_failure(results)
+        if failure is not None:
+            return failure
+        scores = [r[0] for r, _b in results]  # type: ignore[index]
+        errors = [r[1] for r, _b in results]  # type: ignore[index]
+    ctx.log.emit(NodeEvaluated, node=leaf.id, judge=kind, children=tuple(ch.id for _s, ch in children),
+                 scores=tuple(scores), reasons=tuple(ch.facts for _s, ch in children), errors=tuple(errors))
+    return scores, errors

@@ -1,0 +1,214 @@
+"""Expansion: reflection, K parallel plan-and-ground proposals, φ de-duplication, chunk execution."""
+
+from __future__ import annotations
+
+import re
+import time
+from dataclasses import dataclass
+
+from alpha_trace.actions import normalise, same_function, split_actions, try_parse_action
+from alpha_trace.env import Observation, sha256_hex
+from alpha_trace.events import ActionExecuted, Candidate, NodeExpanded, ObservationCaptured, ReflectionMade
+from alpha_trace.prompting import render
+from alpha_trace.search.calls import CallSkipped, Output
+from alpha_trace.search.context import RunContext
+from alpha_trace.search.events_out import SlotBuffer
+from alpha_trace.search.messages import history_text, plan_prompt, ground_prompt, reflect_prompt
+from alpha_trace.tree import Node
+
+__all__ = ["Proposal", "Guidance", "reflect", "propose", "admit", "execute", "record_observation",
+           "extract_action", "REFLECTION_CASES"]
+
+REFLECTION_CASES = ("off_track", "on_track", "done")
+_CODE = re.compile(r"```(?:python)?\s*(.*?)```", re.S)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Proposal:
+    slot: int
+    plan: str
+    action: str
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Guidance:
+    """What the reflection phase hands to every plan call of one expansion."""
+
+    reflection: str = ""
+    alerts_text: str = ""
+
+
+def record_observation(ctx: RunContext, out: Output, node_id: str, prefix: tuple[str, ...], obs: Observation) -> str:
+    digest = sha256_hex(obs.screenshot)
+    ctx.remember(digest, obs.screenshot)
+    out.image(digest, obs.screenshot)
+    out.emit(ObservationCaptured, node=node_id, prefix=prefix, screenshot=digest, size=len(obs.screenshot),
+             width=obs.width, height=obs.height, a11y_digest=sha256_hex(obs.a11y_tree.encode("utf-8")),
+             a11y_text=obs.a11y_tree)
+    return digest
+
+
+def _weaker_branches(ctx: RunContext, path: list[Node]) -> str:
+    """Sibling branches along the path whose own value fell below their parent's (fixed at creation)."""
+    lines = []
+    for node in path[1:]:
+        parent = ctx.tree[node.parent] if node.parent else None
+        parent_value = parent.value if parent is not None and parent.parent is not None else 0.0
+        for sib in ctx.tree.children(node.parent or ""):
+            if sib.id != node.id and sib.value < parent_value:
+                lines.append(f"- at step {sib.depth}: {' ; '.join(sib.actions)} scored {sib.value:+.2f}"
+                             f" (below {parent_value:+.2f})")
+    return "\n".join(lines) if lines else "none"
+
+
+def reflect(ctx: RunContext, leaf: Node) -> Guidance:
+    """Tree-informed reflection before a leaf (not the root) expands; alerts by depth."""
+    cfg = ctx.config
+    alerts, alert_text = [], ""
+    if leaf.depth > cfg.deep_alert_depth:
+        alerts.append("deep_search")
+        alert_text += render("alert_deep", depth=leaf.depth, threshold=cfg.deep_alert_depth) + "\n"
+    if leaf.depth >= cfg.infeasible_depth:
+        alerts.append("infeasible")
+        alert_text += render("alert_infeasible", depth=leaf.depth, threshold=cfg.infeasible_depth) + "\n"
+    if leaf.depth == 0:
+        return Guidance(alerts_text=alert_text)
+    path = ctx.tree.path(leaf.id)
+    path_text = "\n".join(
+        f"{n.depth}. {' ; '.join(n.actions)} -> {(n.facts or 'no report').strip().replace(chr(10), '; ')}"
+        f" [score {n.value:+.2f}]" for n in path[1:]
+    )
+    messages, images = reflect_prompt(ctx.task.instruction, path_text, _weaker_branches(ctx, path), leaf.a11y,
+                                      ctx.images[leaf.screenshot])
+    resp = ctx.caller.call(ctx.log, purpose="reflect", node=leaf.id, sample=0, chunk_step=0,
+                           messages=messages, images=images)
+    case, text = _parse_reflection(resp.text)
+    ctx.log.emit(ReflectionMade, node=leaf.id, case=case, text=text, alerts=tuple(alerts))
+    return Guidance(reflection=f"Case: {case}\n{text}" if text else "", alerts_text=alert_text)
+
+
+def _parse_reflection(text: str) -> tuple[str, str]:
+    case = "on_track"
+    body = []
+    for line in (text or "").splitlines():
+        m = re.match(r"\s*CASE\s*:\s*([a-z_ ]+)", line, re.I)
+        if m and case == "on_track" and not body:
+            word = m.group(1).strip().lower().replace(" ", "_")
+            case = word if word in REFLECTION_CASES else "on_track"
+        elif line.strip():
+            body.append(line.strip())
+    return case, " ".join(body)
+
+
+def extract_action(text: str) -> str:
+    """The first atomic action in a grounding answer (a code block if there is one)."""
+    m = _CODE.search(text or "")
+    lines = split_actions(m.group(1) if m else (text or ""))
+    for line in lines:
+        if try_parse_action(line) is not None:
+            return line
+    return lines[0] if lines else ""
+
+
+def _plan_and_ground(ctx: RunContext, out: Output, leaf: Node, guidance: Guidance, sample: int, step: int,
+                     obs_a11y: str, obs_png: bytes, pending: tuple[str, ...]) -> tuple[str, str]:
+    history = history_text(ctx.tree.path(leaf.id), pending)
+    messages, images = plan_prompt(ctx.task.instruction, history, guidance.reflection, guidance.alerts_text,
+                                   obs_a11y, obs_png)
+    plan = ctx.caller.call(out, purpose="plan", node=leaf.id, sample=sample, chunk_step=step,
+                           messages=messages, images=images).text
+    messages, images = ground_prompt(plan, obs_a11y, obs_png)
+    ground = ctx.caller.call(out, purpose="ground", node=leaf.id, sample=sample, chunk_step=step,
+                             messages=messages, images=images).text
+    return plan, extract_action(ground)
+
+
+def propose(ctx: RunContext, leaf: Node, guidance: Guidance) -> list[Proposal] | CallSkipped:
+    """K plan-and-ground calls in parallel, merged in slot order."""
+    png = ctx.images[leaf.screenshot]
+
+    def one(slot: int, buf: SlotBuffer) -> Proposal:
+        plan, action = _plan_and_ground(ctx, buf, leaf, guidance, slot, 0, leaf.a11y, png, ())
+        return Proposal(slot=slot, plan=plan, action=action)
+
+    results = ctx.parallel(one, list(range(ctx.config.expansion)))
+    ctx.log.merge([buf for _r, buf in results])
+    return _first_failure(results) or [r for r, _b in results]  # type: ignore[misc]
+
+
+def _first_failure(results: list) -> CallSkipped | None:
+    for result, _buf in results:
+        if isinstance(result, CallSkipped):
+            return result
+    for result, _buf in results:
+        if isinstance(result, BaseException):
+            raise result
+    return None
+
+
+def admit(ctx: RunContext, leaf: Node, proposals: list[Proposal]) -> list[tuple[Proposal, Node]]:
+    """φ in slot order: a candidate whose first action does what an admitted sibling's does is rejected."""
+    admitted: list[tuple[Proposal, Node]] = []
+    records = []
+    for p in proposals:
+        dup = next((q for q, _n in admitted if same_function(p.action, q.action, ctx.config.dedup_px)), None)
+        child = None
+        if dup is None:
+            node = ctx.tree.add_child(leaf.id, (p.action,), normalise(p.action), ctx.log.iteration)
+            admitted.append((p, node))
+            child = node.id
+        records.append(Candidate(slot=p.slot, action=p.action, key=normalise(p.action), plan=p.plan,
+                                 duplicate_of=dup.slot if dup else None, child=child))
+    leaf.expanded = True
+    ctx.log.emit(NodeExpanded, node=leaf.id, candidates=tuple(records))
+    return admitted
+
+
+def execute(ctx: RunContext, leaf: Node, admitted: list[tuple[Proposal, Node]], guidance: Guidance) -> CallSkipped | None:
+    """Each admitted candidate runs its chunk in its own environment instance, in parallel."""
+    chunk = ctx.config.chunk
+
+    def one(index: int, buf: SlotBuffer) -> None:
+        proposal, child = admitted[index]
+        with ctx.envs.lease() as env:
+            obs = env.restore(leaf.prefix)
+            actions: list[str] = []
+            action = proposal.action
+            for step in range(chunk):
+                if step > 0:
+                    _plan, action = _plan_and_ground(ctx, buf, leaf, guidance, proposal.slot, step, obs.a11y_tree,
+                                                     obs.screenshot, tuple(actions))
+                before = sha256_hex(obs.screenshot)
+                t0 = time.perf_counter()
+                result = env.step(action)
+                duration = time.perf_counter() - t0
+                actions.append(action)
+                obs = result.observation
+                after = record_observation(ctx, buf, child.id, leaf.prefix + tuple(actions), obs)
+                parsed = try_parse_action(action)
+                buf.emit(ActionExecuted, node=child.id, step=step, action=action, valid=parsed is not None,
+                         obs_before=before, obs_after=after, reward=float(result.reward), done=bool(result.done),
+                         info=_jsonable(dict(result.info)), duration_s=duration)
+                if parsed is not None and parsed.terminal:
+                    break
+        child.actions = tuple(actions)
+        child.prefix = leaf.prefix + child.actions
+        child.screenshot = sha256_hex(obs.screenshot)
+        child.a11y = obs.a11y_tree
+        last = try_parse_action(actions[-1])
+        child.terminal = last is not None and last.terminal
+
+    results = ctx.parallel(one, list(range(len(admitted))))
+    ctx.log.merge([buf for _r, buf in results])
+    return _first_failure(results)
+
+
+def _jsonable(value: object) -> object:
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
+    return str(value)
+

@@ -1,0 +1,74 @@
+"""Building each purpose's prompt from the templates: text, plus images referenced by hash."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from alpha_trace.env import sha256_hex
+from alpha_trace.llm.types import image_part, message
+from alpha_trace.prompting import render
+from alpha_trace.tree import Node
+
+__all__ = ["Prompt", "plan_prompt", "ground_prompt", "narrate_prompt", "judge_prompt", "independent_prompt",
+           "reflect_prompt", "history_text"]
+
+Prompt = tuple[tuple[dict[str, Any], ...], dict[str, bytes]]
+
+
+def _with_images(system: str, user: str, images: list[bytes]) -> Prompt:
+    parts: list[Any] = [user]
+    table: dict[str, bytes] = {}
+    for data in images:
+        digest = sha256_hex(data)
+        table[digest] = data
+        parts.append(image_part(digest))
+    return (message("system", system), message("user", *parts)), table
+
+
+def history_text(path: list[Node], pending: tuple[str, ...] = ()) -> str:
+    """The steps from the root to the current state; depends on the path alone."""
+    lines = []
+    for node in path[1:]:
+        effect = node.facts.strip().replace("\n", "; ") if node.facts else "no report"
+        lines.append(f"{node.depth}. {' ; '.join(node.actions)} -> {effect}")
+    for action in pending:
+        lines.append(f"{len(path)}. {action} -> (in this step)")
+    return "\n".join(lines) if lines else "none yet"
+
+
+def plan_prompt(instruction: str, history: str, reflection: str, alerts: str, a11y: str, screenshot: bytes) -> Prompt:
+    block = render("reflection_block", reflection=reflection) + "\n" if reflection else ""
+    user = render("plan_user", instruction=instruction, history=history, reflection=block, alerts=alerts, a11y=a11y)
+    return _with_images(render("plan_system"), user, [screenshot])
+
+
+def ground_prompt(plan: str, a11y: str, screenshot: bytes) -> Prompt:
+    return _with_images(render("ground_system"), render("ground_user", plan=plan, a11y=a11y), [screenshot])
+
+
+def narrate_prompt(actions: tuple[str, ...], before_a11y: str, after_a11y: str, marked: bytes, after: bytes,
+                   zoom: bytes | None) -> Prompt:
+    user = render("narrate_user", actions="\n".join(actions), before=before_a11y, after=after_a11y,
+                  zoom_note=", then an enlarged crop around the last pointer action" if zoom else "")
+    return _with_images(render("narrate_system"), user, [marked, after] + ([zoom] if zoom else []))
+
+
+def judge_prompt(instruction: str, parent: Node, parent_png: bytes, children: list[tuple[Node, bytes]]) -> Prompt:
+    blocks = "".join(
+        render("judge_candidate", index=i + 1, actions=" ; ".join(ch.actions), facts=ch.facts.strip() or "- no report",
+               after=ch.a11y) + "\n"
+        for i, (ch, _png) in enumerate(children)
+    )
+    user = render("judge_user", instruction=instruction, before=parent.a11y, count=len(children), candidates=blocks)
+    return _with_images(render("judge_system"), user, [parent_png] + [png for _ch, png in children])
+
+
+def independent_prompt(instruction: str, parent: Node, parent_png: bytes, child: Node, child_png: bytes) -> Prompt:
+    user = render("independent_user", instruction=instruction, before=parent.a11y, actions=" ; ".join(child.actions),
+                  after=child.a11y)
+    return _with_images(render("independent_system"), user, [parent_png, child_png])
+
+
+def reflect_prompt(instruction: str, path: str, weaker: str, a11y: str, screenshot: bytes) -> Prompt:
+    user = render("reflect_user", instruction=instruction, path=path, weaker=weaker, a11y=a11y)
+    return _with_images(render("reflect_system"), user, [screenshot])
