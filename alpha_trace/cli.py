@@ -1,0 +1,229 @@
+"""The `alpha-trace` command line: the composition root, importing each layer inside its commands."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+from alpha_trace.errors import AlphaTraceError
+
+__all__ = ["app", "main"]
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  help="Record, replay, inspect and visualise Agent Alpha tree searches.")
+export_app = typer.Typer(no_args_is_help=True, help="Write a trace in another tool's format.")
+app.add_typer(export_app, name="export")
+
+
+def _fail(exc: AlphaTraceError) -> None:
+    typer.echo(f"error: {exc}", err=True)
+    raise typer.Exit(exc.exit_code)
+
+
+def _emit_json(data: object) -> None:
+    typer.echo(json.dumps(data, indent=2, sort_keys=False, default=str))
+
+
+def _parse_sets(values: list[str]) -> dict[str, str]:
+    from alpha_trace.config import CONFIG_KEYS
+    from alpha_trace.errors import UsageError
+
+    out = {}
+    for item in values:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise UsageError(f"--set takes key=value, got {item!r}; valid keys: {', '.join(CONFIG_KEYS)}")
+        out[key.strip()] = value.strip()
+    return out
+
+
+@app.command()
+def run(
+    task: str = typer.Argument(..., help="Task id, e.g. sim/chrome/bing-default-search (see `alpha-trace tasks`)."),
+    llm: str = typer.Option("scripted", help="scripted, or openai:MODEL for any OpenAI-compatible server."),
+    base_url: Optional[str] = typer.Option(None, help="Base URL of an OpenAI-compatible server (vLLM, Ollama, LM Studio)."),
+    seed: int = typer.Option(0, help="Run seed; every random choice and every call's seed derives from it."),
+    iterations: Optional[int] = typer.Option(None, help="Search iterations (default 20)."),
+    expansion: Optional[int] = typer.Option(None, help="Candidates per expansion, K (default 5)."),
+    chunk: Optional[int] = typer.Option(None, help="Atomic actions per node (default 1)."),
+    c: Optional[float] = typer.Option(None, "--c", help="Alpha-UCT exploration constant."),
+    backup: Optional[str] = typer.Option(None, help="max or mean."),
+    judge: Optional[str] = typer.Option(None, help="comparative or independent."),
+    set_: List[str] = typer.Option([], "--set", help="Any other config key, key=value (repeatable)."),
+    workers: int = typer.Option(1, help="Parallel workers (environment instances); never changes the result."),
+    output: Optional[Path] = typer.Option(None, "-o", "--output", help="Trace file (default runs/<task>-s<seed>.mcap)."),
+    as_json: bool = typer.Option(False, "--json", help="Print the result as JSON."),
+) -> None:
+    """Run the full agent on a task and record the trace."""
+    try:
+        from alpha_trace.config import RunOptions, SearchConfig
+        from alpha_trace.llm.factory import client_from_spec
+        from alpha_trace.runner import result_summary, run_search
+        from alpha_trace.tasks import resolve_task
+        from recorder import McapRecorder
+
+        overrides = _parse_sets(set_)
+        for key, value in (("iterations", iterations), ("expansion", expansion), ("chunk", chunk), ("c", c),
+                           ("backup", backup), ("judge", judge)):
+            if value is not None:
+                overrides[key] = str(value)
+        overrides["seed"] = str(seed)
+        config = SearchConfig().with_overrides(overrides)
+        spec = resolve_task(task)
+        client = client_from_spec(llm, base_url=base_url)
+        out = output or Path("runs") / f"{spec.id.replace('/', '_')}-s{seed}.mcap"
+        out.parent.mkdir(parents=True, exist_ok=True)
+        options = RunOptions(workers=workers, output=str(out))
+        with McapRecorder(out) as recorder:
+            result = run_search(spec, config, client, recorder, options=options)
+    except AlphaTraceError as exc:
+        _fail(exc)
+        return
+    summary = result_summary(result, str(out))
+    if as_json:
+        _emit_json(summary)
+    else:
+        typer.echo(f"{spec.id}: {result.outcome} ({result.stop_reason}) after {result.iterations} iterations, "
+                   f"{result.nodes} nodes, {result.llm_calls} LLM calls, {result.wall_s:.1f} s")
+        typer.echo(f"final path: {' > '.join(result.final_path)}")
+        typer.echo(f"trace: {out}")
+    if result.outcome == "error":
+        typer.echo(f"error: the run failed: {result.error}", err=True)
+        raise typer.Exit(1)
+
+
+@app.command()
+def tasks(
+    prefix: str = typer.Argument("", help="Only ids starting with this, e.g. sim/chrome."),
+    as_json: bool = typer.Option(False, "--json", help="Print a JSON list."),
+) -> None:
+    """List the tasks `alpha-trace run` knows."""
+    from alpha_trace.tasks import list_tasks
+
+    specs = list_tasks(prefix)
+    if as_json:
+        _emit_json([{"id": t.id, "domain": t.domain, "instruction": t.instruction, "difficulty": t.difficulty,
+                     "feasible": t.feasible, "expected_steps": t.expected_steps} for t in specs])
+        return
+    for t in specs:
+        flag = "" if t.feasible else "  [infeasible]"
+        typer.echo(f"{t.id:45s} {t.difficulty:7s} {t.expected_steps:3d} steps  {t.instruction}{flag}")
+
+
+@app.command()
+def info(trace: Path = typer.Argument(..., help="A .mcap trace."),
+         as_json: bool = typer.Option(False, "--json", help="Print JSON.")) -> None:
+    """Summarise a trace: task, config, outcome, counts and bytes."""
+    try:
+        from recorder.commands import format_info, info_dict
+
+        data = info_dict(trace)
+    except AlphaTraceError as exc:
+        _fail(exc)
+        return
+    _emit_json(data) if as_json else typer.echo(format_info(data))
+
+
+@app.command()
+def table(
+    trace: Path = typer.Argument(..., help="A .mcap trace."),
+    which: str = typer.Argument(..., help="nodes, calls, iterations or selections."),
+    fmt: str = typer.Option("csv", "--format", help="csv, json or parquet."),
+    output: Optional[Path] = typer.Option(None, "-o", "--output", help="File to write (stdout for csv/json if absent)."),
+) -> None:
+    """Write one of the trace's tables."""
+    try:
+        from recorder.commands import write_table
+
+        text = write_table(trace, which, fmt, output)
+    except AlphaTraceError as exc:
+        _fail(exc)
+        return
+    if text:
+        typer.echo(text, nl=False)
+
+
+@app.command()
+def stats(traces: List[Path] = typer.Argument(..., help="Traces or folders of traces."),
+          as_json: bool = typer.Option(False, "--json", help="Print JSON.")) -> None:
+    """Success per domain (like the paper's table 1) and mean cost per task."""
+    try:
+        from recorder.commands import stats_dict, stats_frame
+
+        if as_json:
+            _emit_json(stats_dict(traces))
+        else:
+            per_domain, means = stats_frame(traces)
+            typer.echo(per_domain.to_string(index=False))
+            typer.echo("")
+            typer.echo(means.to_string(index=False) if hasattr(means, "to_string") else str(means))
+    except AlphaTraceError as exc:
+        _fail(exc)
+
+
+@app.command()
+def recover(broken: Path = typer.Argument(..., help="A truncated or damaged trace."),
+            output: Path = typer.Option(..., "-o", "--output", help="Where to write the whole, indexed trace.")) -> None:
+    """Rewrite a truncated trace as a whole, indexed file."""
+    try:
+        from recorder.commands import recover_file
+
+        summary = recover_file(broken, output)
+    except AlphaTraceError as exc:
+        _fail(exc)
+        return
+    typer.echo(json.dumps(summary, default=str))
+
+
+@export_app.command("foxglove")
+def export_foxglove(trace: Path = typer.Argument(..., help="A .mcap trace."),
+                    output: Path = typer.Option(..., "-o", "--output", help="The Foxglove-ready copy.")) -> None:
+    """A copy whose screenshots are foxglove.CompressedImage messages."""
+    try:
+        from recorder.commands import export_foxglove as export
+
+        export(trace, output)
+    except AlphaTraceError as exc:
+        _fail(exc)
+        return
+    typer.echo(f"wrote {output}")
+
+
+@app.command()
+def demo(
+    task: str = typer.Option("sim/chrome/bing-default-search", help="The sim task to run."),
+    out_dir: Path = typer.Option(Path("runs/demo"), "--out", help="Folder for the trace and its companions."),
+    seed: int = typer.Option(0, help="Run seed."),
+) -> None:
+    """The whole loop on the built-in simulator: run the agent and record it, then inspect the trace."""
+    try:
+        from alpha_trace.config import RunOptions, SearchConfig
+        from alpha_trace.llm.factory import client_from_spec
+        from alpha_trace.runner import run_search
+        from recorder import McapRecorder
+        from recorder.commands import format_info, info_dict
+
+        out_dir.mkdir(parents=True, exist_ok=True)
+        trace = out_dir / "demo.mcap"
+        typer.echo(f"[1/2] running Agent Alpha on {task} (scripted model, seed {seed}) ...")
+        with McapRecorder(trace) as recorder:
+            result = run_search(task, SearchConfig(seed=seed), client_from_spec("scripted"), recorder,
+                                options=RunOptions(output=str(trace)))
+        typer.echo(f"      {result.outcome} ({result.stop_reason}): {result.iterations} iterations, {result.nodes} nodes,"
+                   f" {result.llm_calls} LLM calls, {result.wall_s:.1f} s")
+        typer.echo(f"[2/2] trace recorded: {trace}")
+        typer.echo(format_info(info_dict(trace)))
+    except AlphaTraceError as exc:
+        _fail(exc)
+
+
+def main() -> None:
+    app(prog_name="alpha-trace")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

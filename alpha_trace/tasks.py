@@ -1,0 +1,51 @@
+"""The task registry: every environment's tasks by id, and the environment factory for each."""
+
+from __future__ import annotations
+
+from typing import Callable
+
+from alpha_trace.env import Environment, TaskSpec
+from alpha_trace.errors import UnknownTaskError
+
+__all__ = ["list_tasks", "resolve_task", "environment_factory"]
+
+
+def list_tasks(prefix: str = "") -> list[TaskSpec]:
+    """Every known task whose id starts with prefix, sorted by id."""
+    from alpha_trace.envs.sim import sim_tasks
+
+    tasks = list(sim_tasks().values())
+    try:
+        from alpha_trace.envs.miniwob import miniwob_tasks  # optional extra
+    except ImportError:
+        pass
+    else:
+        tasks += list(miniwob_tasks().values())
+    return sorted((t for t in tasks if t.id.startswith(prefix)), key=lambda t: t.id)
+
+
+def resolve_task(task_id: str) -> TaskSpec:
+    """The TaskSpec for an id; UnknownTaskError (exit 2) points to `alpha-trace tasks`."""
+    if task_id.startswith("sim/"):
+        from alpha_trace.envs.sim import get_sim_task
+
+        return get_sim_task(task_id)
+    if task_id.startswith("miniwob/"):
+        from alpha_trace.envs.miniwob import get_miniwob_task
+
+        return get_miniwob_task(task_id)
+    raise UnknownTaskError(task_id)
+
+
+def environment_factory(task: TaskSpec, *, resolution: tuple[int, int] | None = None) -> Callable[[], Environment]:
+    """A factory of fresh environment instances for the task's environment."""
+    if task.environment == "sim":
+        from alpha_trace.envs.sim import SimEnvironment
+
+        res = resolution or (1280, 800)
+        return lambda: SimEnvironment(resolution=res)
+    if task.environment == "miniwob":
+        from alpha_trace.envs.miniwob import MiniWoBEnvironment
+
+        return MiniWoBEnvironment
+    raise UnknownTaskError(task.id)
