@@ -36,7 +36,7 @@ class AlphaTraceError(Exception):
     hint: str = ""
 
     def __str__(self) -> str:  # one line, with the hint when there is one
-        msg = super().__str__()
+        msg = Exception.__str__(self)  # never KeyError's quoting
         return f"{msg} ({self.hint})" if self.hint and self.hint not in msg else msg
 
 
@@ -60,8 +60,6 @@ class UnknownTaskError(UsageError, KeyError):
     def __init__(self, task_id: str) -> None:
         self.task_id = task_id
         UsageError.__init__(self, f"unknown task {task_id!r}; run `alpha-trace tasks` to list the known ones")
-
-    __str__ = AlphaTraceError.__str__
 
 
 class ActionSyntaxError(AlphaTraceError, ValueError):

@@ -110,7 +110,8 @@ class AgentAlpha:
     # ---- one iteration ---------------------------------------------------------------
     def _iterate(self, ctx: RunContext) -> tuple[str | None, int]:
         """One iteration is one trajectory: select a leaf by Alpha-UCT, then expand, evaluate and back
-        up, continuing down the best new child until a terminal is created or the depth limit is met.
+        up, continuing down the best new child while the judge sees progress (its value is above 0),
+        until a terminal is created or the depth limit is met.
         Returns (stop reason or None, number of abandoned expansions)."""
         cfg = ctx.config
         sel = select(ctx.tree, cfg.c, cfg.backup)
@@ -129,7 +130,7 @@ class AgentAlpha:
             if cfg.oracle_stop and self._oracle(ctx, children):
                 return "accepted", 0
             best = max(children, key=lambda ch: ch.value)
-            if best.terminal or best.depth >= cfg.max_depth:
+            if best.terminal or best.value <= 0.0 or best.depth >= cfg.max_depth:
                 return None, 0
             leaf = best
 
@@ -161,6 +162,7 @@ class AgentAlpha:
             child.value, child.q, child.n, child.vmax = v, v, 1, v
         v_new, updates = backpropagate(ctx.tree, leaf.id, list(scores), cfg.backup)
         ctx.log.emit(Backpropagated, node=leaf.id, value=v_new, updates=updates)
+        self.sink.flush()  # an iteration may hold many expansions: keep each one durable
         return [ch for _s, ch in children]
 
     def _abandon(self, ctx: RunContext, leaf: Node, skipped: CallSkipped) -> None:

@@ -1,0 +1,333 @@
+"""Where things are in a trace file: the CRC-checked summary index, or a linear scan of a damaged file.
+
+Both paths give a ``Layout``. An intact file is read through its summary (chunk, attachment and
+metadata indexes) and its chunks are read on demand. A file whose summary is missing or fails
+its CRC is scanned record by record from the header; the scan keeps every record up to the
+first one that is incomplete, of an unknown kind, mis-framed or fails its check, so what it
+returns is always a prefix of what was written. Every library exception is turned into a
+recorder error here.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import os
+import struct
+import zlib
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import IO, NamedTuple
+
+import zstandard
+from mcap.data_stream import ReadDataStream
+from mcap.exceptions import McapError
+from mcap.opcode import Opcode
+from mcap.records import (Attachment, AttachmentIndex, Channel, Chunk, ChunkIndex, Header, Message, MessageIndex,
+                          Metadata, MetadataIndex, Schema, Statistics, SummaryOffset)
+from mcap.stream_reader import breakup_chunk
+
+from recorder.errors import CorruptChunkError, CorruptImageError, CorruptTraceError, NotMcapError, TruncatedTraceError
+
+__all__ = ["ChunkRef", "ImageRef", "RawMessage", "Damage", "Layout", "read_layout", "read_chunk", "read_image"]
+
+MAGIC = b"\x89MCAP0\r\n"
+_FOOTER_LEN = 9 + 20
+_NOTHING = "the recording stopped before it wrote anything: there is nothing to recover"
+_MAX_CHUNK = 1 << 31  # refuse to inflate a chunk that claims more than 2 GiB
+# What a parse of damaged bytes can raise besides our own errors.
+_PARSE_ERRORS = (struct.error, McapError, ValueError, UnicodeDecodeError, zstandard.ZstdError, EOFError,
+                 OverflowError, IndexError, KeyError, TypeError)
+
+
+class ChunkRef(NamedTuple):
+    offset: int
+    length: int
+    channels: frozenset[int]
+
+
+class ImageRef(NamedTuple):
+    offset: int
+    length: int
+    size: int
+    media_type: str
+    log_time: int
+
+
+class RawMessage(NamedTuple):
+    channel: int
+    log_time: int
+    sequence: int
+    data: bytes
+
+
+class Damage(NamedTuple):
+    kind: str  # "truncated", "corrupt" (a record failed a check) or "summary" (data intact, index not)
+    offset: int  # where reading stopped
+    lost_bytes: int  # bytes from there to the end of the file that were not used
+    detail: str
+    data_complete: bool  # the scan reached the end of the data section
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Layout:
+    path: str
+    size: int
+    profile: str
+    library: str
+    schemas: Mapping[int, Schema]
+    channels: Mapping[int, Channel]
+    chunks: tuple[ChunkRef, ...]
+    images: Mapping[str, ImageRef]
+    metadata: Mapping[str, Mapping[str, str]]
+    messages: tuple[RawMessage, ...] | None  # already read by a scan; None: read chunks on demand
+    damage: Damage | None
+
+
+class _Bad(Exception):
+    """A record that fails a check during parsing (turned into a recorder error by the caller)."""
+
+
+def _parse(record_type: type, body: bytes, *args: int):  # noqa: ANN202 - any mcap record
+    stream = ReadDataStream(io.BytesIO(body))
+    record = record_type.read(stream, *args)
+    if stream.count != len(body):  # mcap's writer never pads: a mismatch is mis-framing
+        raise _Bad(f"{record_type.__name__} record is mis-framed")
+    return record
+
+
+def read_header(f: IO[bytes], path: str, size: int) -> tuple[int, Header]:
+    """The header record; returns the offset where the data section's records begin."""
+    magic = f.read(8)
+    if not magic:
+        raise NotMcapError(path, "empty file")
+    if magic != MAGIC:
+        if len(magic) < 8 and MAGIC.startswith(magic):
+            raise TruncatedTraceError(path, f"the file ends after {len(magic)} bytes, inside the MCAP magic",
+                                      hint=_NOTHING)
+        raise NotMcapError(path)
+    head = f.read(9)
+    if len(head) < 9:
+        raise TruncatedTraceError(path, "the file ends inside the header record", hint=_NOTHING)
+    opcode, length = struct.unpack("<BQ", head)
+    if opcode != Opcode.HEADER:
+        raise CorruptTraceError(path, 8, f"expected the header record, found opcode {opcode:#x}")
+    if 17 + length > size:
+        raise TruncatedTraceError(path, "the file ends inside the header record", hint=_NOTHING)
+    try:
+        header = _parse(Header, f.read(length))
+    except (_Bad, *_PARSE_ERRORS) as exc:
+        raise CorruptTraceError(path, 8, f"the header record does not parse ({exc})") from None
+    return 17 + length, header
+
+
+def _inflate(chunk: Chunk) -> list:
+    if chunk.uncompressed_size > _MAX_CHUNK:
+        raise _Bad(f"chunk claims {chunk.uncompressed_size} uncompressed bytes")
+    if chunk.compression == "zstd":
+        data = zstandard.ZstdDecompressor().decompressobj().decompress(chunk.data)
+    elif chunk.compression == "":
+        data = chunk.data
+    else:
+        raise _Bad(f"chunk compression {chunk.compression!r} is not supported")
+    if len(data) != chunk.uncompressed_size:
+        raise _Bad(f"chunk inflates to {len(data)} bytes, not {chunk.uncompressed_size}")
+    plain = Chunk(compression="", data=data, message_start_time=chunk.message_start_time,
+                  message_end_time=chunk.message_end_time, uncompressed_size=len(data),
+                  uncompressed_crc=chunk.uncompressed_crc)
+    return breakup_chunk(plain, validate_crc=True)  # CRCValidationError is a ValueError
+
+
+def _chunk_messages(body: bytes, schemas: dict, channels: dict) -> list[RawMessage]:
+    out = []
+    for record in _inflate(_parse(Chunk, body)):
+        if isinstance(record, Schema):
+            schemas[record.id] = record
+        elif isinstance(record, Channel):
+            channels[record.id] = record
+        elif isinstance(record, Message):
+            if record.channel_id not in channels:
+                raise _Bad(f"message on unknown channel {record.channel_id}")
+            out.append(RawMessage(record.channel_id, record.log_time, record.sequence, record.data))
+    return out
+
+
+def _read_record(f: IO[bytes], offset: int, length: int, opcode: int, size: int) -> bytes:
+    if offset + length > size or length < 9:
+        raise _Bad("index points outside the file")
+    f.seek(offset)
+    head = f.read(9)
+    found, body_len = struct.unpack("<BQ", head)
+    if found != opcode or body_len != length - 9:
+        raise _Bad(f"index points at opcode {found:#x}, not {opcode:#x}")
+    return f.read(body_len)
+
+
+def read_chunk(f: IO[bytes], layout: Layout, ref: ChunkRef) -> list[RawMessage]:
+    """The messages of one chunk, CRC-checked."""
+    try:
+        body = _read_record(f, ref.offset, ref.length, Opcode.CHUNK, layout.size)
+        return _chunk_messages(body, {}, dict(layout.channels))
+    except (_Bad, *_PARSE_ERRORS) as exc:
+        raise CorruptChunkError(layout.path, ref.offset, f"chunk fails its check ({exc})") from None
+
+
+def _attachment(body: bytes) -> Attachment:
+    record = _parse(Attachment, body)
+    (crc,) = struct.unpack("<I", body[-4:])
+    if crc and crc != zlib.crc32(memoryview(body)[:-4]):
+        raise _Bad("attachment CRC mismatch")
+    return record
+
+
+def read_image(f: IO[bytes], layout: Layout, digest: str) -> bytes:
+    """One stored image, CRC- and hash-checked."""
+    ref = layout.images[digest]
+    try:
+        att = _attachment(_read_record(f, ref.offset, ref.length, Opcode.ATTACHMENT, layout.size))
+    except (_Bad, *_PARSE_ERRORS) as exc:
+        raise CorruptImageError(layout.path, ref.offset, f"image {digest[:12]} fails its check ({exc})") from None
+    if att.name != digest or hashlib.sha256(att.data).hexdigest() != digest:
+        raise CorruptImageError(layout.path, ref.offset, f"image {digest[:12]} no longer hashes to its name")
+    return att.data
+
+
+def _read_metadata(f: IO[bytes], path: str, size: int, indexes: list[MetadataIndex]) -> dict:
+    out: dict[str, dict[str, str]] = {}
+    for idx in indexes:
+        try:
+            out[idx.name] = dict(_parse(Metadata, _read_record(f, idx.offset, idx.length, Opcode.METADATA,
+                                                               size)).metadata)
+        except (_Bad, *_PARSE_ERRORS) as exc:
+            raise CorruptTraceError(path, idx.offset, f"metadata record {idx.name!r} does not parse ({exc})") \
+                from None
+    return out
+
+
+_SUMMARY_TYPES = {Opcode.SCHEMA: Schema, Opcode.CHANNEL: Channel, Opcode.CHUNK_INDEX: ChunkIndex,
+                  Opcode.ATTACHMENT_INDEX: AttachmentIndex, Opcode.METADATA_INDEX: MetadataIndex,
+                  Opcode.STATISTICS: Statistics, Opcode.SUMMARY_OFFSET: SummaryOffset}
+
+
+def _read_index(f: IO[bytes], path: str, size: int, data_start: int, header: Header) -> Layout:
+    """The layout from the summary; raises _Bad (with what is wrong) when it cannot be trusted."""
+    if size < data_start + _FOOTER_LEN + 8:
+        raise _Bad("the file ends before a footer")
+    f.seek(size - 8)
+    if f.read(8) != MAGIC:
+        raise _Bad("the file does not end with the MCAP magic")
+    f.seek(size - 8 - _FOOTER_LEN)
+    foot = f.read(_FOOTER_LEN)
+    opcode, length, start, _offsets, crc = struct.unpack("<BQQQI", foot)
+    footer_at = size - 8 - _FOOTER_LEN
+    if opcode != Opcode.FOOTER or length != 20 or not data_start <= start <= footer_at:
+        raise _Bad("the footer is damaged")
+    f.seek(start)
+    summary = f.read(footer_at - start)
+    if crc and crc != zlib.crc32(foot[:25], zlib.crc32(summary)):
+        raise _Bad("the summary fails its CRC")
+    records: dict[type, list] = {t: [] for t in _SUMMARY_TYPES.values()}
+    pos = 0
+    while pos < len(summary):
+        op, n = struct.unpack_from("<BQ", summary, pos)
+        if op not in _SUMMARY_TYPES or pos + 9 + n > len(summary):
+            raise _Bad("the summary is mis-framed")
+        cls = _SUMMARY_TYPES[op]
+        records[cls].append(_parse(cls, summary[pos + 9:pos + 9 + n]))
+        pos += 9 + n
+    chunks = tuple(ChunkRef(c.chunk_start_offset, c.chunk_length, frozenset(c.message_index_offsets))
+                   for c in sorted(records[ChunkIndex], key=lambda c: c.chunk_start_offset))
+    images = {a.name: ImageRef(a.offset, a.length, a.data_size, a.media_type, a.log_time)
+              for a in records[AttachmentIndex]}
+    return Layout(path=path, size=size, profile=header.profile, library=header.library,
+                  schemas={s.id: s for s in records[Schema]}, channels={c.id: c for c in records[Channel]},
+                  chunks=chunks, images=images, metadata=_read_metadata(f, path, size, records[MetadataIndex]),
+                  messages=None, damage=None)
+
+
+def _scan(f: IO[bytes], path: str, size: int, data_start: int, header: Header, why: str) -> Layout:
+    schemas: dict[int, Schema] = {}
+    channels: dict[int, Channel] = {}
+    chunks: list[ChunkRef] = []
+    images: dict[str, ImageRef] = {}
+    metadata: dict[str, dict[str, str]] = {}
+    messages: list[RawMessage] = []
+    pos, damage = data_start, None
+    while damage is None:
+        f.seek(pos)
+        head = f.read(9)
+        if len(head) < 9:
+            damage = Damage("truncated", pos, size - pos, why or "the file ends early", False)
+            break
+        opcode, length = struct.unpack("<BQ", head)
+        if opcode not in (Opcode.CHUNK, Opcode.ATTACHMENT, Opcode.METADATA, Opcode.MESSAGE_INDEX,
+                          Opcode.DATA_END, Opcode.SCHEMA, Opcode.CHANNEL, Opcode.MESSAGE):
+            damage = Damage("corrupt", pos, size - pos, f"unexpected record opcode {opcode:#x}", False)
+            break
+        if pos + 9 + length > size:
+            damage = Damage("truncated", pos, size - pos, why or "the file ends early", False)
+            break
+        body = f.read(length)
+        try:
+            if opcode == Opcode.CHUNK:
+                found = _chunk_messages(body, schemas, channels)
+                messages.extend(found)
+                chunks.append(ChunkRef(pos, 9 + length, frozenset(m.channel for m in found)))
+            elif opcode == Opcode.ATTACHMENT:
+                att = _attachment(body)
+                images.setdefault(att.name, ImageRef(pos, 9 + length, len(att.data), att.media_type, att.log_time))
+            elif opcode == Opcode.METADATA:
+                meta = _parse(Metadata, body)
+                metadata[meta.name] = dict(meta.metadata)
+            elif opcode == Opcode.MESSAGE_INDEX:
+                _parse(MessageIndex, body)
+            elif opcode == Opcode.SCHEMA:
+                schema = _parse(Schema, body)
+                schemas[schema.id] = schema
+            elif opcode == Opcode.CHANNEL:
+                channel = _parse(Channel, body)
+                channels[channel.id] = channel
+            elif opcode == Opcode.MESSAGE:
+                m = _parse(Message, body, length)
+                if m.channel_id not in channels:
+                    raise _Bad(f"message on unknown channel {m.channel_id}")
+                messages.append(RawMessage(m.channel_id, m.log_time, m.sequence, m.data))
+            elif why:  # DATA_END: every record of the data section was read, the index was not usable
+                damage = Damage("summary", pos + 9 + length, size - pos - 9 - length, why, True)
+            else:  # DATA_END of a scan that was asked for
+                break
+        except (_Bad, *_PARSE_ERRORS) as exc:
+            kind = {Opcode.CHUNK: "chunk", Opcode.ATTACHMENT: "image"}.get(opcode, "record")
+            damage = Damage("corrupt", pos, size - pos, f"{kind} fails its check: {exc}", False)
+            break
+        pos += 9 + length
+    return Layout(path=path, size=size, profile=header.profile, library=header.library, schemas=schemas,
+                  channels=channels, chunks=tuple(chunks), images=images, metadata=metadata,
+                  messages=tuple(messages), damage=damage)
+
+
+def read_layout(path: str | os.PathLike[str], *, scan: bool = False) -> Layout:
+    """The layout of a trace file: from its summary, or (damaged summary, or ``scan``) from a scan.
+
+    Raises:
+        NotMcapError, TruncatedTraceError, CorruptTraceError: when not even the header is usable.
+    """
+    name = os.fspath(path)
+    with open(name, "rb") as f:
+        size = os.fstat(f.fileno()).st_size
+        data_start, header = read_header(f, name, size)
+        if scan:
+            return _scan(f, name, size, data_start, header, "")
+        try:
+            return _read_index(f, name, size, data_start, header)
+        except (_Bad, *_PARSE_ERRORS) as exc:
+            return _scan(f, name, size, data_start, header, str(exc))
+
+
+def decode_json(data: bytes) -> dict:
+    """A message's JSON object (raises ValueError for anything else)."""
+    value = json.loads(data)
+    if not isinstance(value, dict):
+        raise ValueError("message is not a JSON object")
+    return value

@@ -1,0 +1,161 @@
+"""pandas DataFrames of a run's events: nodes, LLM calls, iterations and selection steps."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+import pandas as pd
+
+from alpha_trace.actions import try_parse_action
+from alpha_trace.events import (ActionExecuted, Backpropagated, Event, IterationFinished, LLMCalled, NodeEvaluated,
+                                NodeExpanded, NodeSelected, ObservationCaptured, RunFinished)
+
+__all__ = ["ROOT", "NODE_COLUMNS", "CALL_COLUMNS", "ITERATION_COLUMNS", "SELECTION_COLUMNS", "image_refs",
+           "node_table", "nodes_frame", "calls_frame", "iterations_frame", "selections_frame"]
+
+ROOT = "1"  # the tree's root; children are "1.1", "1.2", grandchildren "1.1.1"
+
+# column -> dtype; object columns hold strings, None, or tuples of strings
+NODE_COLUMNS = {"id": object, "parent": object, "depth": "int64", "iteration": "int64", "actions": object,
+                "key": object, "q": "float64", "n": "int64", "value": "float64", "screenshot": object,
+                "terminal": bool, "on_final_path": bool}
+CALL_COLUMNS = {"key": object, "purpose": object, "source": object, "model": object, "node": object,
+                "sample": "int64", "prompt_tokens": "int64", "completion_tokens": "int64", "latency_s": "float64",
+                "error": object, "iteration": "int64", "seq": "int64"}
+ITERATION_COLUMNS = {"iteration": "int64", "tree_size": "int64", "best_value": "float64", "best_path": object,
+                     "calls": "int64", "nodes_created": "int64"}
+SELECTION_COLUMNS = {"iteration": "int64", "seq": "int64", "depth": "int64", "parent": object, "child": object,
+                     "q": "float64", "n": "int64", "q_max": "float64", "uct": "float64", "selectable": bool,
+                     "winner": bool}
+
+
+def _frame(rows: Sequence[dict[str, Any]], columns: dict[str, Any]) -> pd.DataFrame:
+    data = {}
+    for name, dtype in columns.items():
+        values = [r[name] for r in rows]
+        if dtype == "float64":  # None (e.g. an unselectable child's UCT) becomes NaN
+            values = [math.nan if v is None else v for v in values]
+        data[name] = pd.Series(values, dtype=dtype)  # object columns keep None, not NaN
+    return pd.DataFrame(data, columns=list(columns))
+
+
+def image_refs(event: Event) -> list[str]:
+    """Every screenshot hash an event names, in order, repeats included."""
+    if isinstance(event, ObservationCaptured):
+        return [event.screenshot]
+    if isinstance(event, ActionExecuted):
+        return [h for h in (event.obs_before, event.obs_after) if h]
+    if isinstance(event, LLMCalled):
+        out = []
+        for message in event.messages:
+            content = message.get("content")
+            for part in content if isinstance(content, list) else ():
+                if isinstance(part, dict) and part.get("type") == "image" and isinstance(part.get("sha256"), str):
+                    out.append(part["sha256"])
+        return out
+    return []
+
+
+def _terminal(action: str) -> bool:
+    parsed = try_parse_action(action)
+    return parsed.terminal if parsed is not None else action.strip().startswith(("done(", "fail("))
+
+
+def node_table(events: Iterable[Event]) -> dict[str, dict[str, Any]]:
+    """Node id -> its row, in creation order, root first.
+
+    Q and N start at V and 1 when a node is judged (NodeEvaluated) and then follow every
+    Backpropagated update of it; the root keeps Q = NaN, N = 0 until a backup reaches it.
+    """
+    rows: dict[str, dict[str, Any]] = {}
+    steps: dict[str, list[tuple[int, str]]] = {}
+    final: set[str] = set()
+
+    def row(node: str, parent: str | None = None, iteration: int = 0) -> dict[str, Any]:
+        if node not in rows:
+            if parent is None and node != ROOT and "." in node:
+                parent = node.rsplit(".", 1)[0]
+            depth = rows[parent]["depth"] + 1 if parent in rows else (node.count(".") if parent else 0)
+            rows[node] = {"id": node, "parent": parent, "depth": depth, "iteration": iteration, "actions": (),
+                          "key": None, "q": math.nan, "n": 0, "value": math.nan, "screenshot": None,
+                          "terminal": False, "on_final_path": False}
+        return rows[node]
+
+    events = list(events)
+    if events:  # the root exists once the run has started
+        row(ROOT)
+    for e in events:
+        if isinstance(e, NodeExpanded):
+            parent = row(e.node)
+            for c in e.candidates:
+                if c.child is not None:
+                    child = row(c.child, e.node, e.iteration)
+                    child.update(parent=e.node, depth=parent["depth"] + 1, iteration=e.iteration, key=c.key)
+        elif isinstance(e, ActionExecuted):
+            row(e.node)
+            steps.setdefault(e.node, []).append((e.step, e.action))
+            if e.obs_after:
+                rows[e.node]["_after"] = e.obs_after
+        elif isinstance(e, ObservationCaptured):
+            row(e.node)["screenshot"] = e.screenshot
+        elif isinstance(e, NodeEvaluated):
+            for child, score in zip(e.children, e.scores):
+                row(child).update(value=float(score), q=float(score), n=1)
+        elif isinstance(e, Backpropagated):
+            for u in e.updates:
+                row(u.node).update(q=float(u.q_after), n=int(u.n_after))
+        elif isinstance(e, RunFinished):
+            final = set(e.final_path)
+    for node, r in rows.items():
+        actions = tuple(a for _, a in sorted(steps.get(node, ()), key=lambda s: s[0]))
+        after = r.pop("_after", None)
+        r.update(actions=actions, terminal=bool(actions) and _terminal(actions[-1]), on_final_path=node in final)
+        if r["screenshot"] is None:
+            r["screenshot"] = after
+    return rows
+
+
+def nodes_frame(events: Iterable[Event]) -> pd.DataFrame:
+    """One row per node: id, parent, depth, iteration created, actions, key, final q and n, value V,
+    screenshot (hash of the last observation), terminal, on_final_path."""
+    return _frame(list(node_table(events).values()), NODE_COLUMNS)
+
+
+def calls_frame(events: Iterable[Event]) -> pd.DataFrame:
+    """One row per LLM call."""
+    rows = [{"key": e.key, "purpose": e.purpose, "source": e.source, "model": e.model, "node": e.node,
+             "sample": e.sample, "prompt_tokens": int(e.usage.get("prompt_tokens", 0)),
+             "completion_tokens": int(e.usage.get("completion_tokens", 0)), "latency_s": e.latency_s,
+             "error": e.error, "iteration": e.iteration, "seq": e.seq}
+            for e in events if isinstance(e, LLMCalled)]
+    return _frame(rows, CALL_COLUMNS)
+
+
+def iterations_frame(events: Iterable[Event]) -> pd.DataFrame:
+    """One row per finished iteration, with the calls made and nodes created in it."""
+    calls: dict[int, int] = {}
+    created: dict[int, int] = {}
+    rows = []
+    for e in events:
+        if isinstance(e, LLMCalled):
+            calls[e.iteration] = calls.get(e.iteration, 0) + 1
+        elif isinstance(e, NodeExpanded):
+            created[e.iteration] = created.get(e.iteration, 0) + sum(c.child is not None for c in e.candidates)
+        elif isinstance(e, IterationFinished):
+            rows.append({"iteration": e.iteration, "tree_size": e.tree_size, "best_value": e.best_value,
+                         "best_path": tuple(e.best_path)})
+    for r in rows:
+        r.update(calls=calls.get(r["iteration"], 0), nodes_created=created.get(r["iteration"], 0))
+    return _frame(rows, ITERATION_COLUMNS)
+
+
+def selections_frame(events: Iterable[Event]) -> pd.DataFrame:
+    """One row per candidate child at each step of each selection descent."""
+    rows = [{"iteration": e.iteration, "seq": e.seq, "depth": depth, "parent": step.node, "child": c.node,
+             "q": c.q, "n": c.n, "q_max": c.q_max, "uct": c.uct, "selectable": c.selectable,
+             "winner": c.node == step.winner}
+            for e in events if isinstance(e, NodeSelected)
+            for depth, step in enumerate(e.steps) for c in step.candidates]
+    return _frame(rows, SELECTION_COLUMNS)

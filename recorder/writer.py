@@ -1,0 +1,119 @@
+"""McapRecorder: the EventSink that writes a search's events and screenshots to one MCAP file."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import threading
+import time
+from collections.abc import Callable
+from typing import Any
+
+from alpha_trace.events import Event, RunStarted, kind_of, to_dict
+from recorder._output import TraceOutput
+from recorder.errors import ImageDigestError, RecorderClosedError
+from recorder.redaction import Redactor
+from recorder.well_known import PNG, RUN_METADATA, SCHEMA_VERSION
+
+__all__ = ["McapRecorder", "encode_event", "run_metadata"]
+
+
+def encode_event(data: dict[str, Any]) -> bytes:
+    """The JSON bytes of one event dict (``to_dict`` output), as stored in a message."""
+    return json.dumps(data, ensure_ascii=False, separators=(",", ":")).encode("utf-8")
+
+
+def run_metadata(started: dict[str, Any]) -> dict[str, str]:
+    """The ``run`` metadata record of a RunStarted dict: string values, nested ones as JSON."""
+    def enc(v: Any) -> str:
+        return v if isinstance(v, str) else json.dumps(v, sort_keys=True, ensure_ascii=False)
+
+    keys = ("run_id", "task", "config", "options", "seed", "versions")
+    return {"schema_version": SCHEMA_VERSION, **{k: enc(started.get(k)) for k in keys}}
+
+
+class McapRecorder:
+    """Writes events (one JSON topic per kind) and content-addressed screenshots to an MCAP file.
+
+    Screenshots are MCAP attachments named by their sha256, stored once each, outside the zstd
+    chunks: text events read without touching image bytes and one image is fetched through the
+    summary's attachment index. Every string of every event and of the run metadata passes
+    through the redactor before it is written.
+
+    Args:
+        path: the .mcap file to write (parent directories are created).
+        redact: the Redactor to apply; default ``Redactor.from_env()``.
+        flush_every_iteration: if True, ``flush()`` (called by the search after every iteration)
+            ends the current chunk and pushes it to the OS, so a killed process leaves a file
+            readable up to that point. If False, chunks end only when full.
+        chunk_size: bytes of events per chunk before it is ended regardless.
+        clock: nanosecond wall clock for log times (injectable for tests).
+    """
+
+    def __init__(self, path: str | os.PathLike[str], *, redact: Redactor | None = None,
+                 flush_every_iteration: bool = True, chunk_size: int = 1 << 20,
+                 clock: Callable[[], int] = time.time_ns) -> None:
+        self.redactor = Redactor.from_env() if redact is None else redact
+        self.flush_every_iteration = flush_every_iteration
+        self._out = TraceOutput(path, chunk_size=chunk_size, clock=clock)
+        self.path = self._out.path
+        self._images: set[str] = set()
+        self._lock = threading.Lock()
+        self.events = 0
+
+    # EventSink -------------------------------------------------------------------------
+    def emit(self, event: Event) -> None:
+        data = self.redactor.value(to_dict(event))
+        payload = encode_event(data)
+        with self._lock:
+            self._check_open()
+            if isinstance(event, RunStarted):
+                self._out.metadata(RUN_METADATA, run_metadata(data))
+            channel = self._out.event_channel(kind_of(event))
+            self._out.message(channel, payload, log_time=self._out.now(), sequence=event.seq)
+            self.events += 1
+
+    def put_image(self, digest: str, data: bytes, media_type: str = PNG) -> None:
+        with self._lock:
+            self._check_open()
+            if digest in self._images:
+                return
+        actual = hashlib.sha256(data).hexdigest()
+        if actual != digest:
+            raise ImageDigestError(digest, actual)
+        with self._lock:
+            if digest not in self._images:
+                self._out.attachment(digest, bytes(data), media_type, log_time=self._out.now())
+                self._images.add(digest)
+
+    def flush(self) -> None:
+        if not self.flush_every_iteration:
+            return
+        with self._lock:
+            self._check_open()
+            self._out.flush()
+
+    def close(self) -> None:
+        with self._lock:
+            self._out.close()
+
+    # context manager -------------------------------------------------------------------
+    def __enter__(self) -> "McapRecorder":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()  # a run that raised still leaves a whole, indexed file
+
+    @property
+    def closed(self) -> bool:
+        return self._out.closed
+
+    @property
+    def images(self) -> int:
+        """Distinct images stored so far."""
+        return len(self._images)
+
+    def _check_open(self) -> None:
+        if self._out.closed:
+            raise RecorderClosedError(str(self.path))
