@@ -21,12 +21,18 @@ def _png(img: Image.Image) -> bytes:
     return buf.getvalue()
 
 
+def _open(png: bytes) -> Image.Image:
+    """Palette screenshots stay palette images: drawing and encoding them is four times cheaper."""
+    img = Image.open(io.BytesIO(png))
+    return img if img.mode in ("P", "RGB") else img.convert("RGB")
+
+
 def mark_actions(png: bytes, actions: tuple[str, ...]) -> bytes:
     """The screenshot with each pointer action of a chunk marked; unchanged bytes if none."""
     parsed = [a for a in (try_parse_action(s) for s in actions) if a is not None and a.point is not None]
     if not parsed:
         return png
-    img = Image.open(io.BytesIO(png)).convert("RGB")
+    img = _open(png)
     draw = ImageDraw.Draw(img)
     prev: tuple[int, int] | None = None
     for action in parsed:
@@ -50,7 +56,7 @@ def last_point(actions: tuple[str, ...]) -> tuple[int, int] | None:
 
 def zoom_crop(png: bytes, point: tuple[int, int], radius: int = 120, scale: int = 2) -> bytes:
     """An enlarged crop of the screenshot around a point."""
-    img = Image.open(io.BytesIO(png)).convert("RGB")
+    img = _open(png)
     x, y = point
     left = max(0, min(img.width - 2 * radius, x - radius))
     top = max(0, min(img.height - 2 * radius, y - radius))

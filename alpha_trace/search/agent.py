@@ -27,6 +27,8 @@ __all__ = ["AgentAlpha", "SearchResult", "STOP_REASONS", "OUTCOMES"]
 
 STOP_REASONS = ("accepted", "exhausted", "depth_limit", "budget", "error")
 OUTCOMES = ("success", "failure", "error")
+# An iteration's trajectory stops at a child the judge scores this low: "no progress / wrong direction".
+DIVE_FLOOR = -0.3
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -110,8 +112,8 @@ class AgentAlpha:
     # ---- one iteration ---------------------------------------------------------------
     def _iterate(self, ctx: RunContext) -> tuple[str | None, int]:
         """One iteration is one trajectory: select a leaf by Alpha-UCT, then expand, evaluate and back
-        up, continuing down the best new child while the judge sees progress (its value is above 0),
-        until a terminal is created or the depth limit is met.
+        up, continuing down the best new child unless the judge calls it a step backwards (its value
+        is at most DIVE_FLOOR), until a terminal is created or the depth limit is met.
         Returns (stop reason or None, number of abandoned expansions)."""
         cfg = ctx.config
         sel = select(ctx.tree, cfg.c, cfg.backup)
@@ -130,7 +132,7 @@ class AgentAlpha:
             if cfg.oracle_stop and self._oracle(ctx, children):
                 return "accepted", 0
             best = max(children, key=lambda ch: ch.value)
-            if best.terminal or best.value <= 0.0 or best.depth >= cfg.max_depth:
+            if best.terminal or best.value <= DIVE_FLOOR or best.depth >= cfg.max_depth:
                 return None, 0
             leaf = best
 

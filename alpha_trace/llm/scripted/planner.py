@@ -16,7 +16,8 @@ from alpha_trace.llm.scripted.text import Goal, completion, read_goal, relevance
 __all__ = ["plan", "ground", "CLICKABLE"]
 
 CLICKABLE = frozenset({"push-button", "toggle-button", "menu-item", "menu", "list-item", "check-box", "radio-button",
-                       "tab", "link", "combo-box", "text-field", "cell", "tree-item", "icon", "slider"})
+                       "tab", "link", "combo-box", "text-field", "cell", "table-cell", "tree-item", "icon", "slider",
+                       "switch", "spin-button"})
 # Words a model knows lead to settings and options, though they share nothing with the task.
 _NAV_WORDS = frozenset({"setting", "preference", "option", "menu", "more", "tool", "customize", "control", "edit",
                         "file", "view", "format", "advanced", "manage", "properties", "show", "open"})
@@ -60,13 +61,14 @@ def _intent_scores(goal: Goal, nodes: list[A11yNode], history: list[tuple[str, s
             score += skill.confirm_prior * 2 * c  # a dialog holding the wanted change is confirmed
         if set(n.states) & {"checked", "selected", "on", "pressed"} and rel > 0 and not goal.negated:
             score *= 0.3  # already in the wanted state
-        if n.role == "text-field" and goal.quoted:
-            target = goal.quoted[0]
+        if n.role == "text-field" and (goal.quoted or goal.names):
+            target = goal.quoted[0] if goal.quoted else goal.names[0]
+            prior = skill.type_prior if goal.quoted else skill.name_type_prior
             if n.value.strip() != target:
                 if "focused" in n.states:
-                    intents.append((skill.type_prior + rel, f"Type '{target}' into the text-field '{n.name}'."))
+                    intents.append((prior + rel, f"Type '{target}' into the text-field '{n.name}'."))
                     score = skill.base_prior
-                else:
+                elif goal.quoted:
                     score += skill.field_prior
         if _hit(n, ineffective):
             score *= 0.15

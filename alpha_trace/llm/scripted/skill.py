@@ -38,6 +38,7 @@ class Skill:
     nav_prior: float = 0.35
     field_prior: float = 0.6
     type_prior: float = 1.6
+    name_type_prior: float = 0.8
     enter_prior: float = 1.0
     scroll_prior: float = 0.55
     confirm_prior: float = 1.2

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 from dataclasses import dataclass
@@ -12,7 +13,7 @@ __all__ = ["tokens", "stem", "Goal", "read_goal", "relevance", "realised", "comp
 
 _STOP = frozenset("""a an the to of in on for and or my me i you can could please help make set when look stuff up it
 is be with as at by from this that into so all any your its do get want would like need now then there their them
-main new current using use via just also should must will which what where how our we us named called
+main new current using use via just also should must will which what where how our we us named called but other
 """.split())
 _WORD = re.compile(r"[a-z0-9]+(?:[.\-_][a-z0-9]+)*")
 _QUOTED = re.compile(r"'([^']+)'|\"([^\"]+)\"")
@@ -30,13 +31,11 @@ def stem(word: str) -> str:
     return word
 
 
-def tokens(text: str) -> list[str]:
-    """Lower-case content words, stemmed; dotted names such as report.txt stay whole."""
-    out = []
-    for word in _WORD.findall(text.lower()):
-        if word not in _STOP:
-            out.append(stem(word))
-    return out
+@functools.lru_cache(maxsize=1 << 16)
+def tokens(text: str) -> tuple[str, ...]:
+    """Lower-case content words, stemmed; dotted names such as report.txt stay whole (cached: the
+    same element names recur in every prompt)."""
+    return tuple(stem(word) for word in _WORD.findall(text.lower()) if word not in _STOP)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -46,6 +45,7 @@ class Goal:
     words: frozenset[str]  # stemmed content words
     specific: frozenset[str]  # stemmed names, numbers and quoted words: they weigh double
     quoted: tuple[str, ...]  # exact texts to type or find
+    names: tuple[str, ...]  # capitalised names as written (Tokyo, Bing): worth typing into a search box
     negated: bool  # the instruction asks to turn something off
     removal: bool  # the instruction asks to delete something
 
@@ -53,17 +53,21 @@ class Goal:
 def read_goal(instruction: str) -> Goal:
     quoted = tuple(a or b for a, b in _QUOTED.findall(instruction))
     specific: set[str] = set()
+    names: list[str] = []
     for q in quoted:
         specific.update(tokens(q))
     for i, raw in enumerate(re.findall(r"[A-Za-z0-9][\w.\-]*", _QUOTED.sub(" ", instruction))):
         if (raw[0].isupper() and i > 0 and raw not in ("I",)) or raw[0].isdigit():
             specific.update(tokens(raw))
+            if raw[0].isupper():
+                names.append(raw.rstrip(".,;:!?"))
     low = instruction.lower()
     return Goal(words=frozenset(tokens(_QUOTED.sub(" ", instruction))) | frozenset(specific),
-                specific=frozenset(specific), quoted=quoted,
+                specific=frozenset(specific), quoted=quoted, names=tuple(names),
                 negated=any(n in low for n in _NEGATIONS), removal=any(r in low for r in _REMOVALS))
 
 
+@functools.lru_cache(maxsize=1 << 16)
 def relevance(goal: Goal, text: str) -> float:
     """Weighted overlap of the goal's words with a text, damped by the text's length."""
     toks = tokens(text)
@@ -86,8 +90,6 @@ def realised(goal: Goal, target: str, nodes: list[A11yNode]) -> bool:
     """Whether one target of the goal shows as done on screen."""
     matches = [n for n in nodes if target in tokens(n.name) or target in tokens(n.value)
                or (target.lower() in n.value.lower() and len(target) > 3)]
-    if goal.removal:
-        return not matches
     for n in matches:
         status = set(_WORD.findall(n.name.split(":", 1)[1].lower())) if ":" in n.name else set()
         if status & (_OFF_WORDS if goal.negated else _ON_WORDS):
@@ -97,7 +99,7 @@ def realised(goal: Goal, target: str, nodes: list[A11yNode]) -> bool:
             if n.role in ("check-box", "toggle-button", "radio-button") and not on:
                 return True
             continue
-        if on or (n.role in ("text-field", "combo-box", "cell", "spin-button") and target in tokens(n.value)):
+        if on or (n.role in ("text-field", "combo-box", "cell", "table-cell", "spin-button") and target in tokens(n.value)):
             return True
     return False
 
