@@ -200,7 +200,7 @@ class IterationFinished(Event):
 
 @dataclass(**_F)
 class RunFinished(Event):
-    outcome: str  # success, failure, error
+    outcome: str  # success, failure, error, unknown (no evaluator could score the final path)
     stop_reason: str  # accepted, exhausted, depth_limit, budget, error
     score: float | None
     final_path: tuple[str, ...]
@@ -215,13 +215,15 @@ EVENT_TYPES: dict[str, type[Event]] = {
                 NodeEvaluated, ReflectionMade, Backpropagated, IterationFinished, RunFinished)
 }
 
-# Fields left out of every comparison (determinism rules): wall clock, run id, versions, options.
+# Fields left out of every comparison (determinism rules): wall clock, run id, versions, options,
+# and where an answer came from (a replay serves from cache what the recording got live; coverage
+# reports the sources instead).
 VOLATILE_FIELDS: dict[str, frozenset[str]] = {
     "RunStarted": frozenset({"run_id", "versions", "options"}),
-    "LLMCalled": frozenset({"latency_s"}),
+    "LLMCalled": frozenset({"latency_s", "source"}),
     "ActionExecuted": frozenset({"duration_s"}),
 }
-_VOLATILE_TOTALS = frozenset({"wall_s", "llm_latency_s"})
+_VOLATILE_TOTALS = frozenset({"wall_s", "llm_latency_s", "by_source"})
 
 
 def kind_of(event: Event) -> str:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 import uuid
 from dataclasses import dataclass
@@ -26,7 +27,7 @@ from alpha_trace.tree import Node, Tree
 __all__ = ["AgentAlpha", "SearchResult", "STOP_REASONS", "OUTCOMES"]
 
 STOP_REASONS = ("accepted", "exhausted", "depth_limit", "budget", "error")
-OUTCOMES = ("success", "failure", "error")
+OUTCOMES = ("success", "failure", "error", "unknown")
 # An iteration's trajectory stops at a child the judge scores this low: "no progress / wrong direction".
 DIVE_FLOOR = -0.3
 
@@ -86,7 +87,10 @@ class AgentAlpha:
                     break
             leaf = final_leaf(ctx.tree)
             score = self._evaluate(ctx, leaf)
-            outcome = "success" if score >= 1.0 else "failure"
+            if math.isnan(score):  # a recorded environment asked about a path it never evaluated
+                outcome, score = "unknown", None
+            else:
+                outcome = "success" if score >= 1.0 else "failure"
         except Exception as exc:  # any failure ends the run as an error, with what was recorded kept
             stop, error, outcome, score = "error", f"{type(exc).__name__}: {exc}", "error", None
             leaf = ctx.tree.root
