@@ -221,6 +221,73 @@ def demo(
         _fail(exc)
 
 
+@app.command("replay")
+def replay_command(
+    trace: Path = typer.Argument(..., help="A recorded .mcap trace."),
+    set_: List[str] = typer.Option([], "--set", help="Ablation: a config key to change, key=value (repeatable)."),
+    on_miss: str = typer.Option("error", "--on-miss", help="A call no recording answers: error, live or skip."),
+    llm: Optional[str] = typer.Option(None, help="The model that answers misses with --on-miss live (scripted, openai:MODEL)."),
+    env: str = typer.Option("recorded", "--env", help="recorded (the trace's observations) or live (the task's environment, checked)."),
+    workers: int = typer.Option(1, help="Parallel workers; never changes the result."),
+    verify: bool = typer.Option(False, "--verify", help="Assert event-for-event equality with the recording (no --set)."),
+    output: Optional[Path] = typer.Option(None, "-o", "--output", help="The new trace (default X.replay.mcap beside X.mcap)."),
+    as_json: bool = typer.Option(False, "--json", help="Print the result as JSON."),
+) -> None:
+    """Re-run a recorded search from the LLM calls cached in its trace; with --set, an ablation."""
+    try:
+        from replay.replayer import default_output, replay_trace
+
+        result = replay_trace(trace, overrides=_parse_sets(set_), on_miss=on_miss, llm=llm, env=env, workers=workers,
+                              verify=verify, output=output or default_output(trace))
+    except AlphaTraceError as exc:
+        _fail(exc)
+        return
+    _emit_json(result.to_dict()) if as_json else typer.echo("\n".join(result.describe()))
+    if verify and not result.identical:
+        raise typer.Exit(1)
+    if not verify and result.outcome == "error":
+        typer.echo(f"error: the replay failed: {result.result.error}", err=True)
+        raise typer.Exit(1)
+
+
+@app.command("diff")
+def diff_command(a: Path = typer.Argument(..., help="A trace."), b: Path = typer.Argument(..., help="Another trace."),
+                 as_json: bool = typer.Option(False, "--json", help="Print JSON.")) -> None:
+    """Compare two traces event by event: the first divergence, then how the trees differ (exit 1 if they do)."""
+    try:
+        from replay.diff import diff_traces
+
+        result = diff_traces(a, b)
+    except AlphaTraceError as exc:
+        _fail(exc)
+        return
+    _emit_json(result.to_dict()) if as_json else typer.echo("\n".join(result.describe()))
+    if not result.identical:
+        raise typer.Exit(1)
+
+
+@app.command("check")
+def check_command(paths: List[Path] = typer.Argument(..., help="Traces, or folders (every *.mcap under them)."),
+                  workers: int = typer.Option(1, help="Parallel workers per replay."),
+                  as_json: bool = typer.Option(False, "--json", help="Print JSON.")) -> None:
+    """Regression test: every trace must replay identically under the current code (exit 1 otherwise)."""
+    try:
+        from replay.check import check_traces
+
+        results = check_traces(paths, workers=workers)
+    except AlphaTraceError as exc:
+        _fail(exc)
+        return
+    failed = [r for r in results if not r.identical]
+    if as_json:
+        _emit_json({"identical": not failed, "traces": [r.to_dict() for r in results]})
+    else:
+        typer.echo("\n".join(r.describe() for r in results))
+        typer.echo(f"{len(results) - len(failed)} of {len(results)} traces replay identically")
+    if failed:
+        raise typer.Exit(1)
+
+
 def main() -> None:
     app(prog_name="alpha-trace")
 

@@ -27,6 +27,7 @@ class Node:
     screenshot: str = ""
     a11y: str = ""
     facts: str = ""  # the narrator's account of the chunk's effect
+    intent: str = ""  # the planned step that proposed the chunk, in the planner's words
     children: list[str] = field(default_factory=list)
     expanded: bool = False
     terminal: bool = False  # the chunk ended in done() or fail()

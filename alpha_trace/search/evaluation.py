@@ -11,7 +11,7 @@ from alpha_trace.search.context import RunContext
 from alpha_trace.search.events_out import SlotBuffer
 from alpha_trace.search.expansion import _first_failure
 from alpha_trace.search.judging import parse_scores
-from alpha_trace.search.messages import independent_prompt, judge_prompt, narrate_prompt
+from alpha_trace.search.messages import history_text, independent_prompt, judge_prompt, narrate_prompt
 from alpha_trace.tree import Node
 
 __all__ = ["narrate", "judge", "parse_facts"]
@@ -64,7 +64,7 @@ def judge(ctx: RunContext, leaf: Node, children: list[tuple[int, Node]]) -> Call
     parent_png = ctx.images[leaf.screenshot]
     kind = ctx.config.judge
     if kind == "comparative":
-        prompt = judge_prompt(ctx.task.instruction, leaf, parent_png,
+        prompt = judge_prompt(ctx.task.instruction, history_text(ctx.tree.path(leaf.id)), leaf, parent_png,
                               [(ch, ctx.images[ch.screenshot]) for _s, ch in children])
         scores, error = _scored(ctx, ctx.log, leaf, 0, prompt, len(children))
         errors = [error] * len(children)

@@ -100,6 +100,14 @@ def _parse_reflection(text: str) -> tuple[str, str]:
     return case, " ".join(body)
 
 
+def _intent(plan: str) -> str:
+    """The planned step in one line: the '(Next step)' part of a plan, else its first line."""
+    for line in (plan or "").splitlines():
+        if line.strip().lower().startswith("(next step)"):
+            return line.strip()[len("(next step)"):].strip()[:200]
+    return (plan or "").strip().split("\n")[0][:200]
+
+
 def extract_action(text: str) -> str:
     """The first atomic action in a grounding answer (a code block if there is one)."""
     m = _CODE.search(text or "")
@@ -157,6 +165,8 @@ def admit(ctx: RunContext, leaf: Node, proposals: list[Proposal]) -> list[tuple[
             node = ctx.tree.add_child(leaf.id, (p.action,), normalise(p.action), ctx.log.iteration)
             admitted.append((p, node))
             child = node.id
+        if child is not None:
+            admitted[-1][1].intent = _intent(p.plan)
         records.append(Candidate(slot=p.slot, action=p.action, key=normalise(p.action), plan=p.plan,
                                  duplicate_of=dup.slot if dup else None, child=child))
     leaf.expanded = True

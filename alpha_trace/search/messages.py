@@ -30,7 +30,8 @@ def history_text(path: list[Node], pending: tuple[str, ...] = ()) -> str:
     lines = []
     for node in path[1:]:
         effect = node.facts.strip().replace("\n", "; ") if node.facts else "no report"
-        lines.append(f"{node.depth}. {' ; '.join(node.actions)} -> {effect}")
+        intent = f" [{node.intent}]" if node.intent else ""
+        lines.append(f"{node.depth}. {' ; '.join(node.actions)}{intent} -> {effect}")
     for action in pending:
         lines.append(f"{len(path)}. {action} -> (in this step)")
     return "\n".join(lines) if lines else "none yet"
@@ -53,13 +54,15 @@ def narrate_prompt(actions: tuple[str, ...], before_a11y: str, after_a11y: str, 
     return _with_images(render("narrate_system"), user, [marked, after] + ([zoom] if zoom else []))
 
 
-def judge_prompt(instruction: str, parent: Node, parent_png: bytes, children: list[tuple[Node, bytes]]) -> Prompt:
+def judge_prompt(instruction: str, history: str, parent: Node, parent_png: bytes,
+                 children: list[tuple[Node, bytes]]) -> Prompt:
     blocks = "".join(
         render("judge_candidate", index=i + 1, actions=" ; ".join(ch.actions), facts=ch.facts.strip() or "- no report",
                after=ch.a11y) + "\n"
         for i, (ch, _png) in enumerate(children)
     )
-    user = render("judge_user", instruction=instruction, before=parent.a11y, count=len(children), candidates=blocks)
+    user = render("judge_user", instruction=instruction, history=history, before=parent.a11y, count=len(children),
+                  candidates=blocks)
     return _with_images(render("judge_system"), user, [parent_png] + [png for _ch, png in children])
 
 

@@ -9,9 +9,10 @@ import re
 
 from alpha_trace.a11y import A11yNode, parse_tree
 from alpha_trace.actions import try_parse_action
-from alpha_trace.llm.scripted.reading import candidate_blocks, find, sections
+from alpha_trace.llm.scripted.planner import step_evidence
+from alpha_trace.llm.scripted.reading import candidate_blocks, find, history_actions, sections
 from alpha_trace.llm.scripted.skill import Skill
-from alpha_trace.llm.scripted.text import Goal, completion, read_goal, relevance
+from alpha_trace.llm.scripted.text import Goal, completion, focus, read_goal, relevance
 
 __all__ = ["narrate", "judge", "judge_independent", "reflect", "progress_score"]
 
@@ -60,15 +61,17 @@ def narrate(text: str, rng: random.Random, skill: Skill) -> str:
     return f"(thoughts)\nI compared the two screens around the marked action.\n(answer)\n{body}\n"
 
 
-def progress_score(goal: Goal, actions: str, changes: str, before: list[A11yNode], after: list[A11yNode]) -> float:
-    """How far one candidate moved the task, in [-1, 1], before any noise."""
+def progress_score(goal: Goal, actions: str, changes: str, before: list[A11yNode], after: list[A11yNode],
+                   evidence: float = 0.0) -> float:
+    """How far one candidate moved the task, in [-1, 1], before any noise. ``evidence`` is the belief,
+    from the steps that led here, that the task was already done."""
     last = try_parse_action(actions.split(" ; ")[-1].strip()) if actions else None
     c_after = completion(goal, after)
     if last is not None and last.name == "done":
-        return -0.45 + 1.4 * c_after
+        return -0.45 + 1.4 * max(c_after, 0.75 * evidence)
     if last is not None and last.name == "fail":
         best = max((relevance(goal, f"{n.name} {n.value}") for n in after), default=0.0)
-        return 0.35 - 0.5 * min(best, 1.5)
+        return 0.1 - 0.5 * min(best, 1.5)
     if "no visible change" in changes or not changes.strip():
         return -0.35
     c_before = completion(goal, before)
@@ -78,19 +81,22 @@ def progress_score(goal: Goal, actions: str, changes: str, before: list[A11yNode
     return max(-1.0, min(1.0, score))
 
 
-def _judge_parts(text: str) -> tuple[Goal, list[A11yNode], list[dict[str, str]]]:
+def _judge_parts(text: str) -> tuple[Goal, list[A11yNode], list[dict[str, str]], float]:
     parts = sections(text)
-    goal = read_goal(find(parts, "task"))
     start = find(parts, "starting screen elements").split("There are")[0].split("### Candidate")[0]
-    return goal, parse_tree(start), candidate_blocks(text)
+    before = parse_tree(start)
+    goal = focus(read_goal(find(parts, "task")), before)
+    in_dialog = any(n.role in ("dialog", "alert") for n in before)
+    evidence = step_evidence(goal, history_actions(find(parts, "steps that led")), in_dialog)
+    return goal, before, candidate_blocks(text), evidence
 
 
 def judge(text: str, rng: random.Random, skill: Skill) -> str:
-    goal, before, blocks = _judge_parts(text)
+    goal, before, blocks, evidence = _judge_parts(text)
     shared = rng.gauss(0, skill.judge_shared_sigma)
     scores = []
     for block in blocks:
-        base = progress_score(goal, block["actions"], block["changes"], before, parse_tree(block["after"]))
+        base = progress_score(goal, block["actions"], block["changes"], before, parse_tree(block["after"]), evidence)
         scores.append(round(max(-1.0, min(1.0, base + shared + rng.gauss(0, skill.judge_item_sigma))), 3))
     if len(scores) > 1 and rng.random() < skill.malformed_rate:
         scores = scores[:-1]
@@ -98,7 +104,7 @@ def judge(text: str, rng: random.Random, skill: Skill) -> str:
 
 
 def judge_independent(text: str, rng: random.Random, skill: Skill) -> str:
-    goal, before, blocks = _judge_parts(text)
+    goal, before, blocks, _evidence = _judge_parts(text)  # judged alone: no path in its prompt
     block = blocks[0] if blocks else {"actions": "", "changes": "", "after": ""}
     after = parse_tree(block["after"])
     # The independent judge gets no change report: it compares the two element lists itself.
@@ -113,8 +119,8 @@ _STEP = re.compile(r"^\s*\d+\.\s*(.*?)\s*->\s*(.*?)\s*\[score ([-+]?\d*\.?\d+)\]
 
 def reflect(text: str, rng: random.Random, skill: Skill) -> str:
     parts = sections(text)
-    goal = read_goal(find(parts, "task"))
     nodes = parse_tree(find(parts, "screen elements now"))
+    goal = focus(read_goal(find(parts, "task")), nodes)
     steps = [m.groups() for m in (_STEP.match(ln) for ln in find(parts, "path so far").splitlines()) if m]
     if completion(goal, nodes) >= 0.99:
         return "CASE: done\nThe screen shows what the task asks for."

@@ -11,7 +11,7 @@ from alpha_trace.a11y import A11yNode, parse_tree
 from alpha_trace.actions import try_parse_action
 from alpha_trace.llm.scripted.reading import find, history_actions, sections
 from alpha_trace.llm.scripted.skill import Skill
-from alpha_trace.llm.scripted.text import Goal, completion, read_goal, relevance, tokens
+from alpha_trace.llm.scripted.text import Goal, completion, focus, read_goal, relevance, tokens
 
 __all__ = ["plan", "ground", "CLICKABLE"]
 
@@ -23,6 +23,23 @@ _NAV_WORDS = frozenset({"setting", "preference", "option", "menu", "more", "tool
                         "file", "view", "format", "advanced", "manage", "properties", "show", "open"})
 _CONFIRM_WORDS = frozenset({"apply", "ok", "save", "confirm", "yes", "done", "set"})
 _SCROLLABLE = frozenset({"list", "scroll-bar", "document", "table"})
+
+
+_QUOTED_NAME = re.compile(r"'(.*)'")
+
+
+def step_evidence(goal: Goal, history: list[tuple[str, str, str]], in_dialog: bool) -> float:
+    """Belief that the last step did the task: it acted on an element named like the goal and the
+    screen changed (a model remembers what it clicked). 0 while a dialog is still open."""
+    if not history or in_dialog:
+        return 0.0
+    _actions, effect, intent = history[-1]
+    m = _QUOTED_NAME.search(intent)
+    if m is None or "no visible change" in effect or not intent.startswith("Click"):
+        return 0.0
+    if any(intent.startswith(f"Click the {role} ") for role in ("menu", "tab", "text-field", "combo-box")):
+        return 0.0  # opening a menu, a tab or a field only leads somewhere
+    return min(1.0, relevance(goal, m.group(1)) / 1.5)
 
 
 def _points(steps) -> list[tuple[int, int]]:
@@ -39,24 +56,32 @@ def _hit(node: A11yNode, points: list[tuple[int, int]]) -> bool:
     return any(node.x <= x < node.x + node.w and node.y <= y < node.y + node.h for x, y in points)
 
 
-def _intent_scores(goal: Goal, nodes: list[A11yNode], history: list[tuple[str, str]], reflection: str,
+def _intent_scores(goal: Goal, nodes: list[A11yNode], history: list[tuple[str, str, str]], reflection: str,
                    alerts: str, skill: Skill) -> list[tuple[float, str]]:
     """(score, plan sentence) for every step the model considers."""
     intents: list[tuple[float, str]] = []
-    tried = _points(a for a, _e in history)
-    ineffective = _points(a for a, e in history if "no visible change" in e)
+    tried = _points(a for a, _e, _i in history)
+    ineffective = _points(a for a, e, _i in history if "no visible change" in e)
     off_track = "case: off_track" in reflection.lower()
     last_action = history[-1][0] if history else ""
     last_points = _points([last_action])
     c = completion(goal, nodes)
     in_dialog = any(n.role in ("dialog", "alert") for n in nodes)
+    apps = {n.name for n in nodes if n.role in ("window", "title-bar")}
+    role_counts: dict[str, int] = {}
+    for n in nodes:
+        role_counts[n.role] = role_counts.get(n.role, 0) + 1
     for n in nodes:
         if n.role not in CLICKABLE or "disabled" in n.states or not n.name and n.role != "text-field":
             continue
         label = f"{n.name} {n.value}".strip()
-        rel = relevance(goal, label)
-        nav = skill.nav_prior if set(tokens(n.name)) & _NAV_WORDS else 0.0
+        own_app = n.name in apps and n.role not in ("window", "title-bar")  # the app's own taskbar entry
+        rel = 0.0 if own_app else relevance(goal, label)
+        nav = skill.nav_prior if set(tokens(n.name)) & _NAV_WORDS and not own_app else 0.0
         score = skill.base_prior + rel + nav
+        if rel == 0 and nav == 0:
+            # a model is not drawn to each of 200 blank cells: a group of look-alikes weighs as one
+            score -= skill.plan_temperature * math.log(role_counts[n.role])
         if in_dialog and n.role == "push-button" and set(tokens(n.name)) & _CONFIRM_WORDS:
             score += skill.confirm_prior * 2 * c  # a dialog holding the wanted change is confirmed
         if set(n.states) & {"checked", "selected", "on", "pressed"} and rel > 0 and not goal.negated:
@@ -84,6 +109,7 @@ def _intent_scores(goal: Goal, nodes: list[A11yNode], history: list[tuple[str, s
     scrollables = [n for n in nodes if n.role in _SCROLLABLE]
     if scrollables and missing:
         intents.append((skill.scroll_prior, f"Scroll down in the {scrollables[0].role} '{scrollables[0].name}'."))
+    c = max(c, skill.evidence_weight * step_evidence(goal, history, in_dialog))
     done_score = skill.done_gain * c + (1.0 if "case: done" in reflection.lower() else 0.0)
     if c >= 0.5 or done_score >= 1.0:
         intents.append((done_score, "The task is complete: declare it done."))
@@ -99,8 +125,8 @@ def _intent_scores(goal: Goal, nodes: list[A11yNode], history: list[tuple[str, s
 def plan(text: str, rng: random.Random, skill: Skill) -> str:
     """Answer a plan prompt in the four-part format."""
     parts = sections(text)
-    goal = read_goal(find(parts, "task"))
     nodes = parse_tree(find(parts, "screen elements"))
+    goal = focus(read_goal(find(parts, "task")), nodes)
     history = history_actions(find(parts, "steps taken"))
     reflection = find(parts, "reflection")
     alerts = " ".join(v for k, v in parts.items() if k.startswith("alert"))

@@ -40,16 +40,16 @@ def find(sections_: dict[str, str], prefix: str) -> str:
     return ""
 
 
-_STEP = re.compile(r"^\s*\d+\.\s*(.*?)\s*->\s*(.*)$")
+_STEP = re.compile(r"^\s*\d+\.\s*(.*?)(?:\s\[([^\]]*)\])?\s*->\s*(.*)$")
 
 
-def history_actions(history: str) -> list[tuple[str, str]]:
-    """(actions, effect) per step of a 'Steps taken so far' section."""
+def history_actions(history: str) -> list[tuple[str, str, str]]:
+    """(actions, effect, intent) per step of a 'Steps taken so far' section."""
     out = []
     for line in history.splitlines():
         m = _STEP.match(line)
         if m:
-            out.append((m.group(1), m.group(2)))
+            out.append((m.group(1), m.group(3), m.group(2) or ""))
     return out
 
 

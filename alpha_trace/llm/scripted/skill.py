@@ -43,9 +43,10 @@ class Skill:
     scroll_prior: float = 0.55
     confirm_prior: float = 1.2
     done_gain: float = 2.5
+    evidence_weight: float = 0.8
     fail_alert_prior: float = 2.5
     fail_prior: float = 0.4
-    fail_min_depth: int = 4
+    fail_min_depth: int = 6
     jitter_px: float = 3.0
     miss_px: float = 30.0
     miss_rate: float = 0.08

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 from alpha_trace.a11y import A11yNode
 
-__all__ = ["tokens", "stem", "Goal", "read_goal", "relevance", "realised", "completion"]
+__all__ = ["tokens", "stem", "Goal", "read_goal", "focus", "relevance", "realised", "completion"]
 
 _STOP = frozenset("""a an the to of in on for and or my me i you can could please help make set when look stuff up it
 is be with as at by from this that into so all any your its do get want would like need now then there their them
@@ -20,6 +20,8 @@ _QUOTED = re.compile(r"'([^']+)'|\"([^\"]+)\"")
 _NEGATIONS = ("disable", "turn off", "uncheck", "switch off", "deselect", "stop")
 _REMOVALS = ("delete", "remove", "trash", "discard")
 ON_STATES = frozenset({"checked", "selected", "on", "pressed"})
+# Roles whose on-state is a setting; a selected list item or tab is only where the pointer went.
+_SETTING_ROLES = frozenset({"check-box", "toggle-button", "radio-button", "switch", "menu-item"})
 _ON_WORDS = frozenset({"on", "enabled", "yes", "true", "active", "default"})
 _OFF_WORDS = frozenset({"off", "disabled", "no", "false", "inactive"})
 
@@ -67,6 +69,17 @@ def read_goal(instruction: str) -> Goal:
                 negated=any(n in low for n in _NEGATIONS), removal=any(r in low for r in _REMOVALS))
 
 
+def focus(goal: Goal, nodes: list[A11yNode]) -> Goal:
+    """The goal without the words that name the application in use (its window titles): being in
+    VLC is the context of 'stop VLC from ...', not its target."""
+    context = {t for n in nodes if n.role in ("window", "title-bar") for t in tokens(n.name)}
+    words, specific = goal.words - context, goal.specific - context
+    if not words:
+        return goal
+    return Goal(words=words, specific=specific, quoted=goal.quoted, names=tuple(
+        n for n in goal.names if not set(tokens(n)) & context), negated=goal.negated, removal=goal.removal)
+
+
 @functools.lru_cache(maxsize=1 << 16)
 def relevance(goal: Goal, text: str) -> float:
     """Weighted overlap of the goal's words with a text, damped by the text's length."""
@@ -94,12 +107,16 @@ def realised(goal: Goal, target: str, nodes: list[A11yNode]) -> bool:
         status = set(_WORD.findall(n.name.split(":", 1)[1].lower())) if ":" in n.name else set()
         if status & (_OFF_WORDS if goal.negated else _ON_WORDS):
             return True  # a status line such as "Sprinkler: on"
-        on = bool(ON_STATES & set(n.states))
+        on = bool(ON_STATES & set(n.states)) and n.role in _SETTING_ROLES
         if goal.negated:
-            if n.role in ("check-box", "toggle-button", "radio-button") and not on:
+            if n.role in _SETTING_ROLES and not on:
                 return True
             continue
-        if on or (n.role in ("text-field", "combo-box", "cell", "table-cell", "spin-button") and target in tokens(n.value)):
+        if on or (n.role in ("combo-box", "spin-button", "slider") and target in tokens(n.value)):
+            return True
+        # typed text counts only where the user quoted it: a name typed into a search box sets nothing
+        if n.role in ("text-field", "cell", "table-cell") and any(target in tokens(q) for q in goal.quoted) \
+                and target in tokens(n.value):
             return True
     return False
 
