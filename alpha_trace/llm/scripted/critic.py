@@ -42,7 +42,10 @@ def diff_lines(before: list[A11yNode], after: list[A11yNode]) -> list[str]:
     for k, n in a.items():
         if k in b:
             old = b[k]
-            gained = sorted(set(n.states) - set(old.states) - {"focused"})
+            # focus matters only where typing goes next
+            quiet = set() if n.role in ("text-field", "table-cell", "cell") else {"focused"}
+            gained = sorted(set(n.states) - set(old.states) - quiet - {"focused"} | (
+                {"focused"} if "focused" in set(n.states) - set(old.states) - quiet else set()))
             lost = sorted(set(old.states) - set(n.states) - {"focused"})
             if gained or lost:
                 change = ", ".join([f"became {s}" for s in gained] + [f"is no longer {s}" for s in lost])
