@@ -257,17 +257,24 @@ class TraceReader:
                 out[key] = value
         return {k: out.get(k) for k in ("run_id", "task", "config", "options", "seed")}
 
+    def _only(self, kinds: tuple[str, ...]) -> Iterable[Event]:
+        """The events of these kinds, reading only their chunks unless everything is already read."""
+        if self._events is not None:
+            return [e for e in self._events if type(e).__name__ in kinds]
+        return list(self.iter_events(kinds))
+
     def nodes(self) -> pd.DataFrame:
-        return frames.nodes_frame(self.events())
+        return frames.nodes_frame(self._only(("NodeExpanded", "ActionExecuted", "ObservationCaptured",
+                                              "NodeEvaluated", "Backpropagated", "RunFinished")))
 
     def calls(self) -> pd.DataFrame:
-        return frames.calls_frame(self.events())
+        return frames.calls_frame(self._only(("LLMCalled",)))
 
     def iterations(self) -> pd.DataFrame:
-        return frames.iterations_frame(self.events())
+        return frames.iterations_frame(self._only(("LLMCalled", "NodeExpanded", "IterationFinished")))
 
     def selections(self) -> pd.DataFrame:
-        return frames.selections_frame(self.events())
+        return frames.selections_frame(self._only(("NodeSelected",)))
 
     def __repr__(self) -> str:
         return f"TraceReader({self.path!r}, schema {self.schema_version}, {len(self._layout.images)} images)"

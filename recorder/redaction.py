@@ -19,6 +19,7 @@ call key on replay; that is the intended trade.
 
 from __future__ import annotations
 
+import functools
 import os
 import re
 from collections.abc import Iterable, Mapping
@@ -93,14 +94,7 @@ class Redactor:
         """``value`` with every secret replaced by ``[REDACTED]``."""
         if len(value) < MIN_SECRET_LENGTH:
             return value
-        # Patterns first, so a token that merely contains a known secret goes whole.
-        if self.patterns:
-            for pattern, replacement in _PATTERNS:
-                value = pattern.sub(replacement, value)
-        literal = self._literal
-        if literal is not None:
-            value = literal.sub(REDACTED, value)
-        return value
+        return _redact_text(value, self.secrets, self.patterns)
 
     def value(self, value: Any) -> Any:
         """A copy of a JSON-like value (dicts, lists, tuples, strings) with every string redacted."""
@@ -119,6 +113,26 @@ class Redactor:
         if isinstance(value, (list, tuple)):
             return type(value)(self.value(v) for v in value)
         return value
+
+
+# Every pattern above needs one of these (lower-cased) in the text; most strings have none, and
+# the screen text of a search repeats in every prompt, so the check and a cache carry the cost.
+_TRIGGERS = ("authoriz", "bearer", "sk-", "ghp_", "gho_", "ghu_", "ghs_", "ghr_", "github_pat_", "xox", "akia",
+             "aiza", "hf_")
+
+
+@functools.lru_cache(maxsize=2048)
+def _redact_text(value: str, secrets: tuple[str, ...], patterns: bool) -> str:
+    if patterns:
+        low = value.lower()
+        if any(t in low for t in _TRIGGERS):
+            # Patterns first, so a token that merely contains a known secret goes whole.
+            for pattern, replacement in _PATTERNS:
+                value = pattern.sub(replacement, value)
+    literal = _literal_pattern(secrets)
+    if literal is not None:
+        value = literal.sub(REDACTED, value)
+    return value
 
 
 _LITERALS: dict[tuple[str, ...], re.Pattern[str] | None] = {}
