@@ -57,6 +57,7 @@ def run(
     workers: int = typer.Option(1, help="Parallel workers (environment instances); never changes the result."),
     output: Optional[Path] = typer.Option(None, "-o", "--output", help="Trace file (default runs/<task>-s<seed>.mcap)."),
     as_json: bool = typer.Option(False, "--json", help="Print the result as JSON."),
+    view: bool = typer.Option(False, "--view", help="Stream the search to the Rerun viewer as it runs (never changes the events)."),
 ) -> None:
     """Run the full agent on a task and record the trace."""
     try:
@@ -77,9 +78,20 @@ def run(
         client = client_from_spec(llm, base_url=base_url)
         out = output or Path("runs") / f"{spec.id.replace('/', '_')}-s{seed}.mcap"
         out.parent.mkdir(parents=True, exist_ok=True)
-        options = RunOptions(workers=workers, output=str(out))
+        options = RunOptions(workers=workers, output=str(out), view=view)
+        live = None
+        if view:
+            from alpha_trace.sink import TeeSink
+            from viz.sink import open_live_sink
+
+            live, where = open_live_sink(out)
+            typer.echo(where, err=True)
         with McapRecorder(out) as recorder:
-            result = run_search(spec, config, client, recorder, options=options)
+            result = run_search(spec, config, client, TeeSink(recorder, live) if live else recorder, options=options)
+        if live is not None:
+            live.close()
+            if live.error:
+                typer.echo(f"warning: the viewer stopped streaming: {live.error}", err=True)
     except AlphaTraceError as exc:
         _fail(exc)
         return
@@ -286,6 +298,52 @@ def check_command(paths: List[Path] = typer.Argument(..., help="Traces, or folde
         typer.echo(f"{len(results) - len(failed)} of {len(results)} traces replay identically")
     if failed:
         raise typer.Exit(1)
+
+
+@app.command("view")
+def view_command(
+    trace: Path = typer.Argument(..., help="A .mcap trace."),
+    save: Optional[Path] = typer.Option(None, "--save", help="Write the recording here (default: X.rrd beside X.mcap)."),
+    serve: bool = typer.Option(False, "--serve", help="Serve the web viewer on 127.0.0.1 and print its URL (Ctrl-C stops)."),
+    spawn: bool = typer.Option(False, "--spawn", help="Open the native viewer (needs a display)."),
+) -> None:
+    """Open a trace in Rerun: the viewer where a display exists, else save the .rrd and print how to open it."""
+    try:
+        from viz.export import export_rrd
+        from viz.viewer import choose_view, open_command, serve_rrd, spawn_rrd
+
+        choice = choose_view(trace, save=save, serve=serve, spawn=spawn)
+        counts = export_rrd(trace, choice.rrd)
+        typer.echo(f"wrote {choice.rrd}: {counts['nodes']} nodes, {counts['images']} screenshots, "
+                   f"{counts['findings']} findings")
+        if choice.action == "save":
+            typer.echo(f"open it with: {open_command(choice.rrd)}")
+        elif choice.action == "spawn":
+            spawn_rrd(choice.rrd)
+            typer.echo("opened the Rerun viewer")
+        else:
+            with serve_rrd(choice.rrd) as served:
+                typer.echo(f"serving the web viewer at {served.url} (Ctrl-C to stop)")
+                try:
+                    served.process.wait()
+                except KeyboardInterrupt:
+                    pass
+    except AlphaTraceError as exc:
+        _fail(exc)
+
+
+@app.command("explain")
+def explain_command(trace: Path = typer.Argument(..., help="A .mcap trace."),
+                    as_json: bool = typer.Option(False, "--json", help="Print JSON: outcome and findings.")) -> None:
+    """Why a run failed or cost so much: findings (ineffective actions, loops, judge disagreements, ...) with their nodes."""
+    try:
+        from viz.explain import explain, format_explanation
+
+        explanation = explain(trace)
+    except AlphaTraceError as exc:
+        _fail(exc)
+        return
+    _emit_json(explanation.to_dict()) if as_json else typer.echo(format_explanation(explanation), nl=False)
 
 
 def main() -> None:

@@ -1,1 +1,48 @@
-"""viz package."""
+"""Rerun visualisation of traces (trees, screenshots, trajectories, prompts) and the failure explainer.
+
+``export_rrd(trace, out)`` writes a trace's recording; ``RerunSink`` streams a running search;
+``explain(trace)`` names what went wrong and where. viz is the only package that imports rerun.
+"""
+
+from viz.blueprint import default_blueprint, tree_view
+from viz.documents import calls_doc, expansion_doc, run_doc
+from viz.entities import (APPLICATION_ID, EXPLAIN, LOG, METRICS, NODES, PROMPTS, RUN, SELECTION_Q, SELECTION_UCT,
+                          TIMELINES, TRAJECTORY, TRAJECTORY_ACTION, TRAJECTORY_SCREEN, TRAJECTORY_STEP, TREE,
+                          TREE_FINDINGS, TREE_MARKS, TREE_PATH, TREE_REJECTED, node_action, node_doc, node_entity,
+                          node_screen)
+from viz.errors import OutputError, ViewerError, VizError
+from viz.explain import Explanation, explain, explain_events, format_explanation
+from viz.export import default_rrd_path, export_rrd, focus_of, log_trace
+from viz.findings import DETECTORS, FINDING_KINDS, HIGH_VALUE, Finding, detect
+from viz.layout import TREE_ASPECT, X_STEP, Y_STEP, child_sort_key, tree_layout
+from viz.lines import event_line
+from viz.logger import TREE_EVERY, TraceLogger
+from viz.overlays import MARK_RADIUS, Overlay, action_overlays
+from viz.palette import value_color, value_colors, visit_radii, visit_radius
+from viz.sink import RerunSink, open_live_sink
+from viz.state import NodeView, Rejected, TreeState, parsed_action
+from viz.trajectory import log_trajectory, trajectory_frames
+from viz.treeview import finding_logs, node_label, tree_logs
+from viz.viewer import (ServedViewer, ViewChoice, choose_view, free_port, has_display, open_command, rerun_binary,
+                        serve_rrd, spawn_rrd, web_viewer_url)
+
+__all__ = [
+    # export, live sink, explain
+    "export_rrd", "log_trace", "default_rrd_path", "focus_of", "RerunSink", "open_live_sink", "TraceLogger", "TREE_EVERY",
+    "Explanation", "explain", "explain_events", "format_explanation", "Finding", "detect", "DETECTORS",
+    "FINDING_KINDS", "HIGH_VALUE",
+    # viewer
+    "ViewChoice", "choose_view", "has_display", "rerun_binary", "free_port", "web_viewer_url", "ServedViewer",
+    "serve_rrd", "spawn_rrd", "open_command", "default_blueprint", "tree_view",
+    # pieces
+    "TreeState", "NodeView", "Rejected", "parsed_action", "tree_layout", "TREE_ASPECT", "child_sort_key", "X_STEP", "Y_STEP", "tree_logs",
+    "finding_logs", "node_label", "action_overlays", "Overlay", "MARK_RADIUS", "trajectory_frames", "log_trajectory",
+    "value_color", "value_colors", "visit_radius", "visit_radii", "event_line", "run_doc", "calls_doc",
+    "expansion_doc",
+    # entity paths
+    "APPLICATION_ID", "TIMELINES", "TREE", "TREE_PATH", "TREE_REJECTED", "TREE_MARKS", "TREE_FINDINGS", "NODES",
+    "TRAJECTORY", "TRAJECTORY_SCREEN", "TRAJECTORY_ACTION", "TRAJECTORY_STEP", "METRICS", "SELECTION_UCT",
+    "SELECTION_Q", "LOG", "RUN", "EXPLAIN", "PROMPTS", "node_entity", "node_screen", "node_action", "node_doc",
+    # errors
+    "VizError", "OutputError", "ViewerError",
+]

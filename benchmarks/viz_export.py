@@ -1,0 +1,112 @@
+"""P6: exporting a trace to an .rrd costs at most twice logging the same screenshots alone to Rerun.
+
+Run: ``.venv/bin/python benchmarks/viz_export.py TRACE.mcap [--repeat N]``. For a ~1,000-node trace:
+``alpha-trace run sim/writer/landscape-page --iterations 20 --expansion 5 -o big.mcap``.
+
+Both sides are timed from the trace path to a flushed .rrd file, in the same process, interleaved
+and best of N (the machine may be shared): the export logs everything (tree snapshots, every node's
+screenshot with its action overlay, the trajectory, the text documents, time series, the event log);
+the baseline opens the trace, reads the ObservationCaptured events (only what it takes to know each
+node's screenshot), and logs each node's screenshot once, at the same entity path and times.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import tempfile
+import time
+from typing import Any
+
+__all__ = ["measure_p6", "export_once", "images_only", "TARGET"]
+
+TARGET = 2.0
+
+
+def images_only(trace_path: str, rrd_path: str) -> int:
+    """The baseline: each node's last screenshot, logged once as EncodedImage (bytes undecoded)."""
+    import rerun as rr
+
+    from alpha_trace.events import ObservationCaptured
+    from recorder import TraceReader
+    from viz.entities import APPLICATION_ID, node_screen
+
+    reader = TraceReader(trace_path)
+    shots: dict[str, tuple[str, int, int]] = {}
+    for e in reader.iter_events([ObservationCaptured]):
+        shots[e.node] = (e.screenshot, e.iteration, e.seq)
+    rec = rr.RecordingStream(APPLICATION_ID)
+    rec.set_log_time_enabled(False)
+    rec.save(rrd_path)
+    for node, (digest, iteration, seq) in shots.items():
+        rec.set_time("iteration", sequence=iteration)
+        rec.set_time("seq", sequence=seq)
+        rec.log(node_screen(node), rr.EncodedImage(contents=reader.screenshot(digest),
+                                                   media_type=reader.media_type(digest)))
+    rec.flush()
+    rec.disconnect()
+    return len(shots)
+
+
+def export_once(trace_path: str, rrd_path: str) -> dict[str, Any]:
+    from viz import export_rrd
+
+    return export_rrd(trace_path, rrd_path)
+
+
+def _timed(fn: Any, *args: Any) -> tuple[float, float, Any]:
+    """Wall-clock and CPU seconds (all of this process's threads, Rerun's encoder among them)."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    out = fn(*args)
+    return time.perf_counter() - t0, time.process_time() - c0, out
+
+
+def measure_p6(trace_path: str | os.PathLike[str], *, repeat: int = 3) -> dict[str, Any]:
+    """Time the export and the images-only baseline (interleaved, best of ``repeat``).
+
+    Returns:
+        export_s, images_s, ratio (export ÷ images, wall clock), target, ok, the same in CPU seconds
+        (export_cpu_s, images_cpu_s, cpu_ratio), nodes, images, and the two .rrd sizes.
+    """
+    trace = os.fspath(trace_path)
+    with tempfile.TemporaryDirectory(prefix="p6-") as tmp:
+        exp_rrd, img_rrd = os.path.join(tmp, "export.rrd"), os.path.join(tmp, "images.rrd")
+        export_once(trace, exp_rrd)  # warm up imports and the page cache on both sides
+        images_only(trace, img_rrd)
+        exports, baselines, export_cpu, images_cpu = [], [], [], []
+        counts: dict[str, Any] = {}
+        shots = 0
+        for _ in range(repeat):
+            t, c, counts = _timed(export_once, trace, exp_rrd)
+            exports.append(t)
+            export_cpu.append(c)
+            t, c, shots = _timed(images_only, trace, img_rrd)
+            baselines.append(t)
+            images_cpu.append(c)
+        export_s, images_s = min(exports), min(baselines)
+        sizes = os.path.getsize(exp_rrd), os.path.getsize(img_rrd)
+    ratio = export_s / images_s
+    return {"trace": trace, "export_s": round(export_s, 3), "images_s": round(images_s, 3), "ratio": round(ratio, 2),
+            "target": TARGET, "ok": ratio <= TARGET, "nodes": counts.get("nodes"), "images": shots,
+            "export_cpu_s": round(min(export_cpu), 3), "images_cpu_s": round(min(images_cpu), 3),
+            "cpu_ratio": round(min(export_cpu) / min(images_cpu), 2),
+            "export_rrd_bytes": sizes[0], "images_rrd_bytes": sizes[1],
+            "all_export_s": [round(x, 3) for x in exports], "all_images_s": [round(x, 3) for x in baselines]}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("trace", help="a .mcap trace (about 1,000 nodes for the P6 figure)")
+    parser.add_argument("--repeat", type=int, default=3)
+    args = parser.parse_args()
+    r = measure_p6(args.trace, repeat=args.repeat)
+    print(f"trace      {r['trace']} ({r['nodes']} nodes, {r['images']} node screenshots)")
+    print(f"export     {r['export_s']:.3f} s  (runs: {r['all_export_s']}; .rrd {r['export_rrd_bytes'] / 1e6:.1f} MB)")
+    print(f"images     {r['images_s']:.3f} s  (runs: {r['all_images_s']}; .rrd {r['images_rrd_bytes'] / 1e6:.1f} MB)")
+    print(f"cpu        export {r['export_cpu_s']:.3f} s, images {r['images_cpu_s']:.3f} s: ratio {r['cpu_ratio']:.2f}")
+    print(f"P6 ratio   {r['ratio']:.2f}  (wall clock, best of {args.repeat}; target <= {TARGET}: "
+          f"{'ok' if r['ok'] else 'MISSED'})")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,75 @@
+"""Regression checks: every trace under some paths must replay identically under the current code."""
+
+from __future__ import annotations
+
+import os
+import warnings
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from alpha_trace.errors import AlphaTraceError, UsageError
+from replay.diff import Divergence
+
+__all__ = ["CheckResult", "check_trace", "check_traces", "trace_files"]
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class CheckResult:
+    """One trace's verdict: identical, or the first divergence (or the error that stopped it)."""
+
+    path: str
+    identical: bool
+    first_divergence: Divergence | None = None
+    error: str | None = None
+    events: int = 0
+    calls: int = 0
+
+    def describe(self) -> str:
+        if self.identical:
+            return f"ok        {self.path} ({self.events} events, {self.calls} calls from cache)"
+        if self.first_divergence is not None:
+            text = f"DIVERGED  {self.path}: {self.first_divergence.describe()}"
+            return text + (f"; {self.error}" if self.error else "")
+        return f"FAILED    {self.path}: {self.error}"
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"path": self.path, "identical": self.identical, "error": self.error, "events": self.events,
+                "first_divergence": self.first_divergence.to_dict() if self.first_divergence else None}
+
+
+def trace_files(paths: Iterable[str | os.PathLike[str]]) -> list[Path]:
+    """Files as given; folders expanded to every ``*.mcap`` under them (recursive, sorted)."""
+    out: list[Path] = []
+    for p in map(Path, paths):
+        if p.is_dir():
+            out.extend(sorted(p.rglob("*.mcap")))
+        else:
+            out.append(p)
+    return out
+
+
+def check_trace(path: str | os.PathLike[str], *, workers: int = 1) -> CheckResult:
+    """Replay one trace (recorded environment, ``--on-miss error``) and compare it event for event."""
+    from recorder import TraceWarning
+    from replay.replayer import replay_trace
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", TraceWarning)  # a damaged golden trace fails instead of warning
+            result = replay_trace(path, verify=True, workers=workers)
+    except AlphaTraceError as exc:
+        return CheckResult(path=str(path), identical=False, error=str(exc))
+    except Warning as warning:
+        return CheckResult(path=str(path), identical=False, error=str(warning))
+    return CheckResult(path=str(path), identical=bool(result.identical), first_divergence=result.first_divergence,
+                       error=result.miss, events=len(result.events), calls=result.coverage.cached)
+
+
+def check_traces(paths: Iterable[str | os.PathLike[str]], *, workers: int = 1) -> list[CheckResult]:
+    """``check_trace`` for every trace under ``paths``; a UsageError when there are none."""
+    files = trace_files(paths)
+    if not files:
+        raise UsageError("no traces to check (pass .mcap files or folders holding them)")
+    return [check_trace(f, workers=workers) for f in files]

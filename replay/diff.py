@@ -1,0 +1,227 @@
+"""Comparing two event streams: the first divergence, field by field, and how the two trees differ."""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from alpha_trace.events import Event, RunFinished, comparable, kind_of
+from replay.fields import FieldDifference, differences, excerpt_pair, first_difference, short
+
+__all__ = ["Divergence", "NodeChange", "TreeSummary", "TraceDiff", "first_divergence", "tree_summary", "diff_events",
+           "diff_traces"]
+
+
+def _node_of(event: Event) -> str | None:
+    for name in ("node", "leaf"):
+        value = getattr(event, name, None)
+        if isinstance(value, str) and value:
+            return value
+    return None
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Divergence:
+    """Where two event streams first differ. ``index`` is the position in both streams; ``seq``,
+    ``iteration``, ``node`` and ``kind`` are A's event's (B's when A has ended)."""
+
+    index: int
+    seq: int
+    iteration: int
+    node: str | None
+    kind: str
+    kind_b: str | None
+    path: str  # the field inside the event, e.g. "response" or "steps[0].candidates[1].uct"; "" when a stream ended
+    a: Any
+    b: Any
+    a_ended: bool = False
+    b_ended: bool = False
+
+    def describe(self) -> str:
+        where = f"seq {self.seq} (iteration {self.iteration}" + (f", node {self.node}" if self.node else "") + ")"
+        if self.a_ended:
+            return f"{where}: A ends here, B goes on with {self.kind_b}"
+        if self.b_ended:
+            return f"{where}: B ends here, A goes on with {self.kind}"
+        if self.path == "kind":
+            return f"{where}: A has {self.kind}, B has {self.kind_b}"
+        if isinstance(self.a, str) and isinstance(self.b, str):
+            at, ea, eb = excerpt_pair(self.a, self.b)
+            return f"{where} {self.kind}.{self.path} (at char {at}): A {ea} != B {eb}"
+        return f"{where} {self.kind}.{self.path}: A {short(self.a)} != B {short(self.b)}"
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"index": self.index, "seq": self.seq, "iteration": self.iteration, "node": self.node,
+                "kind": self.kind, "kind_b": self.kind_b, "field": self.path, "a": self.a, "b": self.b,
+                "a_ended": self.a_ended, "b_ended": self.b_ended, "text": self.describe()}
+
+
+def first_divergence(a: Sequence[Event], b: Sequence[Event], *, ignore_config: bool = False) -> Divergence | None:
+    """The first event at which the streams differ, comparing ``comparable`` dicts (the determinism
+    rules' volatile fields left out), or None when they are identical. ``ignore_config`` passes over
+    RunStarted's config (an ablation's known change) to find where the searches themselves part."""
+    for index in range(max(len(a), len(b))):
+        ea = a[index] if index < len(a) else None
+        eb = b[index] if index < len(b) else None
+        if ea is None or eb is None:
+            ref = eb if ea is None else ea
+            assert ref is not None
+            return Divergence(index=index, seq=ref.seq, iteration=ref.iteration, node=_node_of(ref),
+                              kind=kind_of(ea) if ea else "", kind_b=kind_of(eb) if eb else None, path="", a=None,
+                              b=None, a_ended=ea is None, b_ended=eb is None)
+        da, db = comparable(ea), comparable(eb)
+        if ignore_config and da["kind"] == db["kind"] == "RunStarted":
+            da.pop("config", None)
+            db.pop("config", None)
+        if da == db:  # the common case, at C speed (NaN fields fall through to the walk, which equates them)
+            continue
+        found: FieldDifference | None
+        if da["kind"] != db["kind"]:
+            found = FieldDifference(path="kind", a=da["kind"], b=db["kind"])
+        else:
+            found = first_difference(da, db)
+        if found is not None:
+            return Divergence(index=index, seq=ea.seq, iteration=ea.iteration, node=_node_of(ea) or _node_of(eb),
+                              kind=kind_of(ea), kind_b=kind_of(eb), path=found.path, a=found.a, b=found.b)
+    return None
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class NodeChange:
+    """A node both trees hold whose actions, final Q or final N differ."""
+
+    node: str
+    fields: tuple[str, ...]
+    a: dict[str, Any]
+    b: dict[str, Any]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"node": self.node, "fields": list(self.fields), "a": self.a, "b": self.b}
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class TreeSummary:
+    """How two runs' trees differ, and both outcomes."""
+
+    only_a: tuple[str, ...]
+    only_b: tuple[str, ...]
+    changed: tuple[NodeChange, ...]
+    shared: int
+    outcome_a: str | None
+    outcome_b: str | None
+    score_a: float | None = None
+    score_b: float | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"nodes_only_in_a": list(self.only_a), "nodes_only_in_b": list(self.only_b),
+                "changed": [c.to_dict() for c in self.changed], "shared_nodes": self.shared,
+                "outcome_a": self.outcome_a, "outcome_b": self.outcome_b, "score_a": self.score_a,
+                "score_b": self.score_b}
+
+    def describe(self, shown: int = 8) -> list[str]:
+        def ids(items: Sequence[str]) -> str:
+            more = f" … ({len(items) - shown} more)" if len(items) > shown else ""
+            return (", ".join(items[:shown]) + more) if items else "none"
+
+        changed = [f"{c.node} ({', '.join(c.fields)})" for c in self.changed]
+        return [f"nodes only in A: {len(self.only_a)}: {ids(self.only_a)}",
+                f"nodes only in B: {len(self.only_b)}: {ids(self.only_b)}",
+                f"shared nodes: {self.shared}; changed Q, N or actions: {len(changed)}: {ids(changed)}",
+                f"outcome: A {self.outcome_a} (score {self.score_a}), B {self.outcome_b} (score {self.score_b})"]
+
+
+def _same(x: Any, y: Any) -> bool:
+    if isinstance(x, float) and isinstance(y, float) and math.isnan(x) and math.isnan(y):
+        return True
+    return x == y
+
+
+def tree_summary(a: Sequence[Event], b: Sequence[Event]) -> TreeSummary:
+    from recorder.frames import node_table
+
+    ta, tb = node_table(a), node_table(b)
+    changed = []
+    for node in (n for n in ta if n in tb):
+        ra, rb = ta[node], tb[node]
+        fields = tuple(f for f in ("actions", "q", "n") if not _same(ra[f], rb[f]))
+        if fields:
+            changed.append(NodeChange(node=node, fields=fields, a={f: _plain(ra[f]) for f in ("actions", "q", "n")},
+                                      b={f: _plain(rb[f]) for f in ("actions", "q", "n")}))
+    fa, fb = _finished(a), _finished(b)
+    return TreeSummary(only_a=tuple(n for n in ta if n not in tb), only_b=tuple(n for n in tb if n not in ta),
+                       changed=tuple(changed), shared=sum(1 for n in ta if n in tb),
+                       outcome_a=fa.outcome if fa else None, outcome_b=fb.outcome if fb else None,
+                       score_a=fa.score if fa else None, score_b=fb.score if fb else None)
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, tuple):
+        return list(value)
+    if isinstance(value, float) and math.isnan(value):
+        return None
+    return value
+
+
+def _finished(events: Sequence[Event]) -> RunFinished | None:
+    return next((e for e in reversed(events) if isinstance(e, RunFinished)), None)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class TraceDiff:
+    """The result of comparing two runs."""
+
+    a: str
+    b: str
+    first_divergence: Divergence | None
+    summary: TreeSummary
+    config: tuple[FieldDifference, ...] = ()  # RunStarted.config keys that differ (an ablation's overrides)
+    search_divergence: Divergence | None = None  # the first divergence after the config
+    events_a: int = 0
+    events_b: int = 0
+
+    @property
+    def identical(self) -> bool:
+        return self.first_divergence is None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"a": self.a, "b": self.b, "identical": self.identical,
+                "first_divergence": self.first_divergence.to_dict() if self.first_divergence else None,
+                "config": {d.path: {"a": d.a, "b": d.b} for d in self.config},
+                "search_divergence": self.search_divergence.to_dict() if self.search_divergence else None,
+                "summary": self.summary.to_dict(), "events_a": self.events_a, "events_b": self.events_b}
+
+    def describe(self) -> list[str]:
+        names = f"A {os.path.basename(self.a)}, B {os.path.basename(self.b)}"
+        if self.first_divergence is None:
+            return [f"identical: {self.events_a} events ({names})"]
+        lines = [f"traces differ ({names})"]
+        if self.config:
+            lines.append("config: " + ", ".join(f"{d.path} {short(d.a)} -> {short(d.b)}" for d in self.config))
+            found = self.search_divergence
+            lines.append(f"first divergence in the search: {found.describe()}" if found
+                         else "the searches are event-for-event identical apart from the config")
+        else:
+            lines.append(f"first divergence: {self.first_divergence.describe()}")
+        return lines + self.summary.describe()
+
+
+def diff_events(a: Sequence[Event], b: Sequence[Event], *, name_a: str = "A", name_b: str = "B") -> TraceDiff:
+    first = first_divergence(a, b)
+    config: tuple[FieldDifference, ...] = ()
+    search = first
+    if first is not None and first.kind == "RunStarted" and first.path.startswith("config"):
+        config = tuple(differences(a[0].config, b[0].config))  # type: ignore[attr-defined]
+        search = first_divergence(a, b, ignore_config=True)
+    return TraceDiff(a=name_a, b=name_b, first_divergence=first, summary=tree_summary(a, b), config=config,
+                     search_divergence=search, events_a=len(a), events_b=len(b))
+
+
+def diff_traces(a: str | os.PathLike[str], b: str | os.PathLike[str]) -> TraceDiff:
+    """Read two traces and compare them event by event (decoded events, never bytes)."""
+    from recorder import TraceReader
+
+    ra, rb = TraceReader(a), TraceReader(b)
+    return diff_events(ra.events(), rb.events(), name_a=ra.path, name_b=rb.path)

@@ -1,0 +1,104 @@
+"""`alpha-trace view`, `explain` and `run --view` through typer's CliRunner."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from alpha_trace.cli import app
+from alpha_trace.events import comparable
+from recorder import TraceReader
+from tests.viz.planted import write_planted
+from tests.viz.rrd import rows
+
+runner = CliRunner()
+
+
+@pytest.fixture(scope="module")
+def planted(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return write_planted(tmp_path_factory.mktemp("cli-viz") / "planted.mcap")
+
+
+@pytest.fixture
+def no_display(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+
+
+def test_view_save_writes_a_recording(planted, tmp_path):
+    out = tmp_path / "x.rrd"
+    res = runner.invoke(app, ["view", str(planted), "--save", str(out)])
+    assert res.exit_code == 0, res.output
+    assert f"rerun {out}" in res.output
+    entities = {r.entity for r in rows(str(out))}
+    assert {"tree", "nodes/1.2/screen", "explain"} <= entities
+
+
+def test_view_without_a_display_saves_beside_the_trace(tmp_path, no_display):
+    trace = write_planted(tmp_path / "run.mcap")
+    res = runner.invoke(app, ["view", str(trace)])
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "run.rrd").is_file()
+    assert f"open it with: rerun {tmp_path / 'run.rrd'}" in res.output
+
+
+def test_explain_json_shape(planted):
+    res = runner.invoke(app, ["explain", str(planted), "--json"])
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.output)
+    assert data["outcome"] == "failure"
+    kinds = {f["kind"]: f["nodes"] for f in data["findings"]}
+    assert kinds["ineffective_action"] == ["1.2"] and kinds["judge_overrated"] == ["1.1.1"]
+    assert all(set(f) == {"kind", "nodes", "detail"} for f in data["findings"])
+
+
+def test_explain_human_output_is_one_line_per_finding(planted):
+    res = runner.invoke(app, ["explain", str(planted)])
+    assert res.exit_code == 0, res.output
+    lines = res.output.strip().splitlines()
+    assert lines[0].startswith("planted/menu: failure") and len(lines) == 3
+    assert lines[1].startswith("judge_overrated:") and lines[2].startswith("ineffective_action:")
+
+
+@pytest.mark.parametrize("command", [["view"], ["view", "--save", "x.rrd"], ["explain"], ["explain", "--json"]])
+def test_a_bad_path_is_one_line_and_exit_1(command, tmp_path):
+    res = runner.invoke(app, [command[0], str(tmp_path / "missing.mcap"), *command[1:]])
+    assert res.exit_code == 1
+    assert "Traceback" not in res.output and len(res.output.strip().splitlines()) == 1
+    assert res.output.startswith("error:")
+
+
+def test_a_file_that_is_not_a_trace_is_one_line_and_exit_1(tmp_path):
+    bad = tmp_path / "notes.mcap"
+    bad.write_text("not a trace")
+    for command in (["view", str(bad), "--save", str(tmp_path / "x.rrd")], ["explain", str(bad)]):
+        res = runner.invoke(app, command)
+        assert res.exit_code == 1 and "Traceback" not in res.output, res.output
+        assert len(res.output.strip().splitlines()) == 1
+
+
+def test_view_save_into_a_missing_folder_is_exit_1(planted, tmp_path):
+    res = runner.invoke(app, ["view", str(planted), "--save", str(tmp_path / "no" / "x.rrd")])
+    assert res.exit_code == 1 and "no such folder" in res.output and "Traceback" not in res.output
+
+
+def test_serve_and_spawn_together_is_usage_exit_2(planted):
+    res = runner.invoke(app, ["view", str(planted), "--serve", "--spawn"])
+    assert res.exit_code == 2 and "Traceback" not in res.output
+
+
+def test_run_view_streams_beside_the_trace_and_changes_no_event(tmp_path, no_display):
+    args = ["run", "sim/chrome/bing-default-search", "--iterations", "1", "--expansion", "2"]
+    viewed, plain = tmp_path / "viewed.mcap", tmp_path / "plain.mcap"
+    res = runner.invoke(app, [*args, "-o", str(viewed), "--view"])
+    assert res.exit_code == 0, res.output
+    assert f"rerun {tmp_path / 'viewed.rrd'}" in res.output
+    assert runner.invoke(app, [*args, "-o", str(plain)]).exit_code == 0
+    a, b = TraceReader(viewed), TraceReader(plain)
+    assert a.run_started.options["view"] is True and b.run_started.options["view"] is False
+    assert [comparable(e) for e in a.events()] == [comparable(e) for e in b.events()]
+    entities = {r.entity for r in rows(str(tmp_path / "viewed.rrd"))}
+    assert {"tree", "nodes/1/screen", "trajectory/screen"} <= entities

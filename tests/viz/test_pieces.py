@@ -1,0 +1,95 @@
+"""The small parts: fast decoding, documents, overlays, colours, the viewer's choices and URL."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from alpha_trace.errors import UsageError
+from alpha_trace.events import RunFinished
+from recorder import TraceReader
+from tests.viz.planted import planted_events, write_planted
+from viz import (action_overlays, choose_view, event_line, value_color, value_colors, visit_radii, visit_radius,
+                 web_viewer_url)
+from viz._decode import read_events
+from viz.documents import calls_doc, cell, fenced
+from viz.palette import packed
+
+
+def test_fast_decoding_equals_the_readers(small_trace, tmp_path):
+    for path in (small_trace, write_planted(tmp_path / "p.mcap", planted_events(abandon=True))):
+        reader = TraceReader(path)
+        fast = read_events(reader)
+        slow = reader.events()
+        assert fast == slow and [type(a) for a in fast] == [type(b) for b in slow]
+
+
+def test_fenced_survives_backticks_and_cells_escape_pipes():
+    text = "```python\nclick(1, 2)\n```"
+    block = fenced(text)
+    assert block.startswith("````") and block.endswith("````") and text in block
+    assert cell("a|b\nc") == "a\\|b<br>c"
+
+
+def test_long_prompt_sections_are_shown_once():
+    from dataclasses import replace
+
+    from alpha_trace.events import LLMCalled
+    elements = "## Screen elements\n" + "button OK (10, 10)\n" * 20
+    base = next(e for e in planted_events() if isinstance(e, LLMCalled))
+    calls = [replace(base, sample=i, messages=({"role": "user", "content": [
+        {"type": "text", "text": f"## Task\nsample {i}\n\n{elements}"}]},)) for i in range(3)]
+    text = calls_doc("t", calls, {})
+    assert text.count("button OK (10, 10)") == 20  # once, not three times
+    assert text.count("## Screen elements — same as in plan · sample 0") == 2
+    assert "sample 2" in text
+
+
+def test_overlays_for_every_kind_of_action():
+    subs = {o.sub for o in action_overlays(["moveTo(1, 2)", "dragTo(30, 40)", "write('hi')"], (100, 80))}
+    assert subs == {"points", "lines", "labels"}
+    (points,) = action_overlays(["double_click(5, 6)"])
+    assert points.sub == "points"
+    (label,) = action_overlays(["press('enter')"])
+    assert label.sub == "labels"
+    assert action_overlays([]) == []
+
+
+def test_colours_and_sizes():
+    assert value_color(-1.0)[:3] == (215, 48, 39) and value_color(1.0)[:3] == (26, 152, 80)
+    assert value_color(None) == value_color(float("nan"))
+    vals = [None, -1.0, -0.3, 0.0, 0.5, 1.0, 7.0]
+    assert list(value_colors(vals)) == list(packed([value_color(v) for v in vals]))
+    assert visit_radius(0) < visit_radius(4) < visit_radius(10_000) == 30.0
+    assert list(visit_radii([0, 4, 10_000])) == [visit_radius(0), visit_radius(4), visit_radius(10_000)]
+
+
+def test_every_event_has_a_log_line():
+    for e in planted_events(abandon=True):
+        text, level = event_line(e)
+        assert text and level in ("DEBUG", "INFO", "WARN", "ERROR")
+    finished = next(e for e in planted_events() if isinstance(e, RunFinished))
+    assert event_line(finished)[1] == "ERROR"
+
+
+@pytest.mark.parametrize("kw,env,action,rrd", [
+    ({}, {}, "save", "t.rrd"),
+    ({}, {"DISPLAY": ":0"}, "spawn", "t.rrd"),
+    ({}, {"WAYLAND_DISPLAY": "w"}, "spawn", "t.rrd"),
+    ({"save": "o.rrd"}, {"DISPLAY": ":0"}, "save", "o.rrd"),
+    ({"serve": True}, {"DISPLAY": ":0"}, "serve", "t.rrd"),
+    ({"spawn": True}, {}, "spawn", "t.rrd"),
+])
+def test_view_choices(kw, env, action, rrd):
+    choice = choose_view(Path("t.mcap"), environ=env, **kw)
+    assert choice.action == action and choice.rrd == Path(rrd)
+
+
+def test_serve_and_spawn_together_is_a_usage_error():
+    with pytest.raises(UsageError):
+        choose_view("t.mcap", serve=True, spawn=True)
+
+
+def test_web_viewer_url_points_at_the_grpc_proxy():
+    assert web_viewer_url(9090, 9876) == "http://127.0.0.1:9090?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A9876%2Fproxy"

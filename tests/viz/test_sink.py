@@ -1,0 +1,55 @@
+"""RerunSink streams a running search: the same recording content as an export, and never changes the events."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from alpha_trace.config import RunOptions
+from alpha_trace.events import Backpropagated, NodeExpanded, comparable
+from alpha_trace.llm.scripted import ScriptedModel
+from alpha_trace.runner import run_search
+from alpha_trace.sink import ListSink, TeeSink
+from tests.viz.conftest import CONFIG, TASK
+from tests.viz.rrd import latest, of, rows
+from viz import TREE, RerunSink
+
+
+def _run(sink, view: bool = False) -> ListSink:
+    events = ListSink()
+    run_search(TASK, CONFIG, ScriptedModel(), TeeSink(events, sink) if sink else events,
+               options=RunOptions(view=view))
+    return events
+
+
+def test_streaming_does_not_change_the_events_and_logs_the_whole_run(tmp_path: Path):
+    rrd = tmp_path / "live.rrd"
+    sink = RerunSink().save(str(rrd))
+    with_view = _run(sink, view=True)
+    sink.close()
+    without = _run(None)
+    assert sink.error is None
+    strip = [{k: v for k, v in comparable(e).items() if k != "options"} for e in with_view.events]
+    assert strip == [{k: v for k, v in comparable(e).items() if k != "options"} for e in without.events]
+    all_rows = rows(str(rrd))
+    nodes = {e.node for e in with_view.events if hasattr(e, "node") and not isinstance(e, NodeExpanded)}
+    images = [r for r in all_rows if r.entity.startswith("nodes/") and r.entity.endswith("/screen")]
+    assert len(images) == sink.counts["images"] == len({r.entity for r in images}) == len(nodes)
+    # live, the tree is logged after every expansion, so it grows within an iteration
+    trees = list(of(all_rows, TREE, "GraphNodes:node_ids"))
+    expansions = sum(isinstance(e, Backpropagated) for e in with_view.events)
+    assert len(trees) >= expansions
+    final = latest(all_rows, TREE, "GraphNodes:node_ids", "seq", with_view.events[-1].seq)
+    assert len(final.values("GraphNodes:node_ids")) == len(nodes)
+
+
+def test_a_failing_viewer_never_breaks_the_search(tmp_path: Path):
+    sink = RerunSink().save(str(tmp_path / "broken.rrd"))
+
+    def boom(event):
+        raise RuntimeError("viewer gone")
+
+    sink.logger.log = boom  # type: ignore[method-assign]
+    events = _run(sink, view=True)
+    sink.close()
+    assert sink.error == "RuntimeError: viewer gone"
+    assert events.events[-1].outcome in ("success", "failure")

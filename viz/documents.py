@@ -1,0 +1,176 @@
+"""Markdown text for the viewer: the run, each expansion's calls, the judge's scores and the reflections."""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
+
+from alpha_trace.events import LLMCalled, NodeEvaluated, NodeExpanded, ReflectionMade, RunFinished, RunStarted
+
+__all__ = ["fenced", "cell", "run_doc", "calls_doc", "expansion_doc", "system_prompts", "MIN_REPEAT"]
+
+_TICKS = re.compile(r"`{3,}")
+
+
+def fenced(text: str, info: str = "text") -> str:
+    """A fenced code block longer than any backtick run inside ``text``."""
+    longest = max((len(m) for m in _TICKS.findall(text)), default=2) if "```" in text else 2
+    fence = "`" * (longest + 1)
+    return f"{fence}{info}\n{text.rstrip()}\n{fence}"
+
+
+def cell(text: Any) -> str:
+    """Text safe inside one markdown table cell."""
+    return str(text).replace("\\", "\\\\").replace("|", "\\|").replace("\n", "<br>").strip() or " "
+
+
+def _kv(data: Mapping[str, Any]) -> str:
+    return " · ".join(f"`{k}={v}`" for k, v in data.items())
+
+
+def run_doc(started: RunStarted | None, finished: RunFinished | None) -> str:
+    """The run at a glance: task, config, options, and (once known) outcome and totals."""
+    lines = ["# Run"]
+    if started is not None:
+        task = started.task
+        lines += [f"**{task.get('id', '?')}** [{task.get('domain', '')}] — {task.get('instruction', '')}", "",
+                  f"- run `{started.run_id}`, seed {started.seed}, expected steps {task.get('expected_steps', '?')}",
+                  f"- config: {_kv(started.config)}", f"- options: {_kv(started.options)}"]
+    if finished is not None:
+        lines += ["", f"## Outcome: {finished.outcome} ({finished.stop_reason})",
+                  f"- evaluator score: {finished.score}", f"- final path: {' › '.join(finished.final_path)}",
+                  f"- final actions: {'; '.join(finished.final_actions) or 'none'}",
+                  f"- totals: {_kv({k: v for k, v in finished.totals.items() if not isinstance(v, dict)})}"]
+        if finished.error:
+            lines.append(f"- error: {finished.error}")
+    return "\n".join(lines) + "\n"
+
+
+def system_prompts(calls: Iterable[LLMCalled]) -> dict[str, str]:
+    """purpose -> the first system prompt seen for it (shown once, not in every call)."""
+    out: dict[str, str] = {}
+    for call in calls:
+        if call.purpose not in out:
+            text = _system(call)
+            if text:
+                out[call.purpose] = text
+    return out
+
+
+def _system(call: LLMCalled) -> str:
+    return "\n".join(_texts(m) for m in call.messages if m.get("role") == "system")
+
+
+def _texts(message: Mapping[str, Any]) -> str:
+    content = message.get("content")
+    if isinstance(content, str):
+        return content
+    return "\n".join(p.get("text", "") for p in content or () if isinstance(p, dict) and p.get("type") == "text")
+
+
+def _images(message: Mapping[str, Any]) -> list[str]:
+    content = message.get("content")
+    return [p["sha256"] for p in content if isinstance(p, dict) and p.get("type") == "image"
+            and isinstance(p.get("sha256"), str)] if isinstance(content, list) else []
+
+
+MIN_REPEAT = 160  # a prompt section at least this long is shown once, then referred to
+
+
+def _sections(text: str, where: str, seen: dict[str, str]) -> str:
+    """The prompt with every long section ("## ..." to the next) already shown replaced by a reference
+    to where it was shown: the K samples of an expansion, its narrations, its judge and the next
+    reflection all repeat the same screen elements. ``seen`` maps a section to that place."""
+    parts = text.split("\n## ")
+    out = []
+    for i, part in enumerate(parts):
+        section = part if i == 0 else "## " + part
+        head, _, body = section.partition("\n")
+        if len(body) >= MIN_REPEAT:  # keyed by the body: the same elements come under different headings
+            first = seen.get(body)
+            if first is not None:
+                section = f"{head} — same as in {first}\n"
+            else:
+                seen[body] = where
+        out.append(section)
+    return "\n".join(out)
+
+
+def _call(call: LLMCalled, systems: Mapping[str, str], seen: dict[str, str], doc: str) -> str:
+    usage = call.usage or {}
+    where = f"{call.purpose} · sample {call.sample}" + (f" · step {call.chunk_step}" if call.chunk_step else "")
+    head = f"### {where}" + (f" · attempt {call.attempt}" if call.attempt else "") + f" · {call.source}"
+    meta = [f"`{call.model}`", f"{usage.get('prompt_tokens', 0)} → {usage.get('completion_tokens', 0)} tokens",
+            *(f"{k} {v}" for k, v in call.params.items()), f"key `{call.key[:12]}`"]
+    parts = [head, " · ".join(meta)]
+    if call.error:
+        parts.append(f"**error:** {call.error}")
+    system = _system(call)
+    if system and systems.get(call.purpose) != system:
+        parts += ["**system**", fenced(system)]
+    user = "\n\n".join(_texts(m) for m in call.messages if m.get("role") != "system")
+    images = [h[:12] for m in call.messages if m.get("role") != "system" for h in _images(m)]
+    parts += ["**prompt**", fenced(_sections(user, f"{doc}, {where}" if doc else where, seen))]
+    if images:
+        parts.append("images: " + ", ".join(f"`{h}`" for h in images))
+    parts += ["**response**", fenced(call.response or "(empty)")]
+    return "\n\n".join(parts)
+
+
+def _calls(calls: Sequence[LLMCalled], systems: Mapping[str, str], seen: dict[str, str], doc: str) -> list[str]:
+    return [_call(call, systems, seen, doc) for call in calls]
+
+
+def calls_doc(title: str, calls: Sequence[LLMCalled], systems: Mapping[str, str], *,
+              seen: dict[str, str] | None = None, doc: str = "") -> str:
+    """A heading, then every call's prompt and answer (long repeated prompt sections shown once).
+
+    Args:
+        title: the document's heading.
+        calls: the calls, in seq order.
+        systems: purpose -> the system prompt shown elsewhere (left out here when the same).
+        seen: long prompt sections already shown, and where; shared across documents to show each once.
+        doc: this document's entity path, named by later references to its sections.
+    """
+    return "\n\n".join([f"# {title}", *_calls(calls, systems, {} if seen is None else seen, doc)]) + "\n"
+
+
+def expansion_doc(node: str, *, reflection: ReflectionMade | None = None, expansion: NodeExpanded | None = None,
+                  evaluation: NodeEvaluated | None = None, actions: Mapping[str, str] | None = None,
+                  calls: Sequence[LLMCalled] = (), systems: Mapping[str, str] | None = None,
+                  seen: dict[str, str] | None = None, doc: str = "") -> str:
+    """Everything about one expansion, in the order it happened: the reflection on the node, the K
+    candidates (with the duplicates φ rejected and the judge's score and reason for each child), then
+    every call (reflect, plan, ground, narrate, judge) with its prompt and answer."""
+    actions = actions or {}
+    where = f" (iteration {expansion.iteration})" if expansion is not None else ""
+    out = [f"# Expansion of {node}{where}"]
+    if reflection is not None:
+        alerts = f" — alerts: **{', '.join(reflection.alerts)}**" if reflection.alerts else ""
+        out.append(f"## Reflection: {reflection.case}{alerts}\n\n{reflection.text.strip() or '(empty)'}")
+    if expansion is not None and expansion.abandoned:
+        out.append(f"**abandoned:** {expansion.reason or 'a call was skipped'}")
+    scores: dict[str, tuple[float, str, bool]] = {}
+    if evaluation is not None:
+        for i, child in enumerate(evaluation.children):
+            scores[child] = (evaluation.scores[i] if i < len(evaluation.scores) else float("nan"),
+                             evaluation.reasons[i] if i < len(evaluation.reasons) else "",
+                             bool(evaluation.errors[i]) if i < len(evaluation.errors) else False)
+    if expansion is not None and expansion.candidates:
+        judge = f" · judge: {evaluation.judge}" if evaluation is not None else ""
+        rows = [f"## Candidates{judge}", "", "| slot | action | result | score | judge's reason |",
+                "|---|---|---|---|---|"]
+        for c in expansion.candidates:
+            result = (f"node {c.child}" if c.child else
+                      f"duplicate of slot {c.duplicate_of}" if c.duplicate_of is not None else "dropped")
+            score, reason, error = scores.get(c.child or "", (None, "", False))
+            shown = "" if score is None else f"{score:+.3f}" + (" ⚠ unparseable" if error else "")
+            rows.append(f"| {c.slot} | `{cell(actions.get(c.child or '', c.action))}` | {result} | {shown} | "
+                        f"{cell(reason)} |")
+        out.append("\n".join(rows))
+    if calls:
+        out += ["## Calls", *_calls(calls, systems or {}, {} if seen is None else seen, doc)]
+        if systems:
+            out.append("*system prompts are under `prompts/<purpose>`*")
+    return "\n\n".join(out) + "\n"

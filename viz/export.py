@@ -1,0 +1,109 @@
+"""A trace file exported whole to one Rerun recording (.rrd), opening on the default blueprint."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import rerun as rr
+
+from alpha_trace.events import Event
+from viz._decode import read_events
+from viz.blueprint import default_blueprint
+from viz.entities import APPLICATION_ID
+from viz.errors import OutputError
+from viz.explain import Explanation, explain_events
+from viz.layout import TREE_ASPECT, tree_layout
+from viz.logger import TraceLogger
+from viz.state import ROOT, TreeState
+
+__all__ = ["export_rrd", "log_trace", "default_rrd_path", "focus_of"]
+
+
+def default_rrd_path(trace_path: str | os.PathLike[str]) -> Path:
+    """The .rrd beside a trace: runs/x.mcap -> runs/x.rrd."""
+    return Path(trace_path).with_suffix(".rrd")
+
+
+def focus_of(state: TreeState, explanation: Explanation) -> tuple[str, list[tuple[str, str]]]:
+    """The node to show beside the tree (the final path's end) and up to four finding nodes with titles."""
+    focus = state.final_path[-1] if state.final_path else (state.best_path[-1] if state.best_path else ROOT)
+    extra: list[tuple[str, str]] = []
+    for f in explanation.findings:
+        node = next((n for n in f.nodes if n in state.nodes and n != focus), None)
+        if node is not None and all(node != x for _, x in extra):
+            extra.append((f"{f.kind} {node}", node))
+    return focus, extra[:4]
+
+
+def _logger(rec: rr.RecordingStream, reader: Any, events: tuple[Event, ...]) -> TraceLogger:
+    """A batch logger for a whole trace, its nodes placed where the final tree puts them."""
+    state = TreeState()
+    for e in events:
+        state.apply(e)
+
+    def image(digest: str) -> tuple[bytes, str] | None:
+        try:
+            return reader.screenshot(digest), reader.media_type(digest)
+        except KeyError:  # UnknownScreenshotError: an image the trace names but never stored
+            return None
+
+    return TraceLogger(rec, image, positions=tree_layout(state.parents(), aspect=TREE_ASPECT), batch=True)
+
+
+def log_trace(rec: rr.RecordingStream, reader: Any, events: tuple[Event, ...] | None = None) -> dict[str, int]:
+    """Log a whole trace (a recorder.TraceReader) to a recording; returns what was logged, by kind.
+
+    The tree keeps the positions of the final tree from the first iteration on, so nodes stay put
+    while it grows; time series and log lines are sent as columns at the end.
+    """
+    events = read_events(reader) if events is None else events
+    logger = _logger(rec, reader, events)
+    for e in events:
+        logger.log(e)
+    return logger.finish()
+
+
+def export_rrd(trace_path: str | os.PathLike[str], rrd_path: str | os.PathLike[str] | None = None) -> dict[str, Any]:
+    """Write a trace's Rerun recording, opening on the default blueprint focused on where the run ended.
+
+    Args:
+        trace_path: a .mcap trace.
+        rrd_path: where to write (default: beside the trace, with the .rrd suffix).
+
+    Returns:
+        counts of what was logged (events, nodes, images, overlays, documents, tree_snapshots,
+        scalars, log_lines, trajectory_frames), plus ``rrd`` (its path), ``bytes``, ``findings``
+        and ``focus`` (the node shown beside the tree).
+
+    Raises:
+        recorder.TraceError: the trace cannot be read. OutputError: the .rrd cannot be written.
+    """
+    from recorder import TraceReader
+
+    reader = TraceReader(trace_path)
+    out = Path(rrd_path) if rrd_path is not None else default_rrd_path(trace_path)
+    if not out.parent.is_dir():
+        raise OutputError(str(out), f"no such folder {out.parent}")
+    if out.is_dir():
+        raise OutputError(str(out), "it is a folder")
+    events = read_events(reader)
+    started = reader.run_started
+    rec = rr.RecordingStream(APPLICATION_ID, recording_id=started.run_id if started else None)
+    rec.set_log_time_enabled(False)  # no wall clock in the recording: timelines are iteration, seq and step
+    try:
+        rec.save(out)
+    except Exception as exc:  # the SDK reports an unwritable file as a plain exception
+        raise OutputError(str(out), str(exc)) from None
+    logger = _logger(rec, reader, events)
+    for e in events:
+        logger.log(e)
+    counts: dict[str, Any] = logger.finish()
+    explanation = logger.explanation or explain_events(events, trace=reader.path)  # no RunFinished: cut short
+    focus, extra = focus_of(logger.state, explanation)
+    rec.send_blueprint(default_blueprint(focus, findings=extra), make_active=True, make_default=True)
+    rec.flush()
+    rec.disconnect()
+    counts.update(rrd=str(out), bytes=out.stat().st_size, findings=len(explanation.findings), focus=focus)
+    return counts

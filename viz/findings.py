@@ -1,0 +1,236 @@
+"""The explainer's detectors: each reads the rebuilt tree (and the events) and names the nodes at fault."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any
+
+from alpha_trace.actions import same_function
+from alpha_trace.events import Event, LLMCalled, NodeExpanded
+from viz.state import ROOT, NodeView, TreeState
+
+__all__ = ["Finding", "HIGH_VALUE", "MAX_LISTED", "FINDING_KINDS", "DETECTORS", "detect"]
+
+_same_function = lru_cache(maxsize=65536)(same_function)  # each parses both actions; trees repeat them
+HIGH_VALUE = 0.5  # a judge value at or above this is "scored high"
+MAX_LISTED = 8  # nodes named in a detail line before "and N more"
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Finding:
+    """One thing that went wrong or cost too much, and the nodes where it shows."""
+
+    kind: str
+    nodes: tuple[str, ...]
+    detail: str
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"kind": self.kind, "nodes": list(self.nodes), "detail": self.detail}
+
+
+def _n(count: int, noun: str, plural: str | None = None) -> str:
+    """"1 node", "3 nodes"."""
+    return f"{count} {noun if count == 1 else plural or noun + 's'}"
+
+
+def _names(nodes: Sequence[str]) -> str:
+    shown = ", ".join(nodes[:MAX_LISTED])
+    return shown + (f" and {len(nodes) - MAX_LISTED} more" if len(nodes) > MAX_LISTED else "")
+
+
+def _act(node: NodeView) -> str:
+    return node.label_action or "(no action)"
+
+
+def _on_and_off_path(kind: str, nodes: list[NodeView], path: set[str], on: Callable[[NodeView], str],
+                     off: Callable[[int], str]) -> list[Finding]:
+    """One finding per node on the final path, and one for all the others."""
+    out = [Finding(kind=kind, nodes=(n.id,), detail=on(n)) for n in nodes if n.id in path]
+    rest = [n.id for n in nodes if n.id not in path]
+    if rest:
+        out.append(Finding(kind=kind, nodes=tuple(rest), detail=f"{off(len(rest))}: {_names(rest)}"))
+    return out
+
+
+# ---- detectors ----------------------------------------------------------------------
+def judge_disagreement(state: TreeState, events: Sequence[Event]) -> list[Finding]:
+    f = state.finished
+    if f is None or not f.final_path or f.final_path[-1] not in state.nodes:
+        return []
+    last = state.nodes[f.final_path[-1]]
+    v = last.value
+    if v is None:
+        return []
+    if f.outcome == "failure" and v >= HIGH_VALUE:
+        return [Finding(kind="judge_overrated", nodes=(last.id,),
+                        detail=f"the judge scored {last.id} ({_act(last)}) {v:+.2f} but the evaluator failed the "
+                               f"final path that ends there (score {f.score})")]
+    if f.outcome == "success" and v < HIGH_VALUE:
+        low = [n for n in f.final_path[1:] if state.nodes.get(n) and (state.nodes[n].value or 0.0) < HIGH_VALUE]
+        return [Finding(kind="judge_underrated", nodes=(last.id, *[n for n in low if n != last.id]),
+                        detail=f"the evaluator passed the final path but the judge scored its end {last.id} "
+                               f"({_act(last)}) only {v:+.2f}")]
+    return []
+
+
+def ineffective_actions(state: TreeState, events: Sequence[Event]) -> list[Finding]:
+    nodes = [n for n in state.nodes.values() if n.ineffective_steps and not n.terminal]
+    return _on_and_off_path("ineffective_action", nodes, set(state.final_path),
+                            lambda n: f"{_act(n)} at {n.id} (final path) left the screenshot unchanged",
+                            lambda k: f"the action left the screenshot unchanged at {_n(k, 'other node')}")
+
+
+def _same(a: NodeView, b: NodeView, px: int) -> bool:
+    """Two chunks that do the same thing (φ within the run's dedup tolerance)."""
+    return (len(a.actions) == len(b.actions) and bool(a.actions)
+            and all(x == y or _same_function(x, y, px) for x, y in zip(a.actions, b.actions)))
+
+
+def repeats_and_loops(state: TreeState, events: Sequence[Event]) -> list[Finding]:
+    """The same action done again along a path, and a screen that returns to an earlier state of its path
+    (two or more steps back: one step back is an ineffective action)."""
+    px = int(state.started.config.get("dedup_px", 10)) if state.started else 10
+    path = state.final_path
+    on_path = set(path)
+    out: list[Finding] = []
+    # on the final path: every group of steps doing the same thing, adjacent or apart
+    steps = [state.nodes[n] for n in path[1:] if n in state.nodes and not state.nodes[n].terminal]
+    grouped: set[str] = set()
+    for i, node in enumerate(steps):
+        if node.id in grouped:
+            continue
+        same = [node.id] + [m.id for m in steps[i + 1:] if m.id not in grouped and _same(node, m, px)]
+        if len(same) > 1:
+            grouped.update(same)
+            out.append(Finding(kind="repeated_action", nodes=tuple(same),
+                               detail=f"the final path does {_act(node)} {len(same)} times: {_names(same)}"))
+    # elsewhere: a node repeating its parent's action
+    rest = [n.id for n in state.nodes.values() if n.id not in on_path and n.parent in state.nodes
+            and not n.terminal and _same(n, state.nodes[n.parent], px)]
+    if rest:
+        out.append(Finding(kind="repeated_action", nodes=tuple(rest),
+                           detail=f"the parent's action was repeated at {_n(len(rest), 'other node')}: {_names(rest)}"))
+    loops: list[NodeView] = []
+    back: dict[str, str] = {}
+    seen: dict[str, dict[str, str]] = {}  # node -> screenshot -> the first ancestor that showed it
+    for node in sorted(state.nodes.values(), key=lambda n: n.depth):
+        parent = state.nodes.get(node.parent) if node.parent else None
+        history = dict(seen.get(parent.id, {})) if parent is not None else {}
+        if parent is not None:
+            shot = node.screenshot
+            if shot and shot != parent.screenshot and shot in history:
+                loops.append(node)
+                back[node.id] = history[shot]
+            if parent.screenshot:
+                history.setdefault(parent.screenshot, parent.id)
+        seen[node.id] = history
+    out += _on_and_off_path("loop", loops, on_path,
+                            lambda n: f"{n.id} ({_act(n)}) returns to the screen of its ancestor {back[n.id]} "
+                                      f"(final path)",
+                            lambda k: f"the screen returned to one seen earlier on the path at {_n(k, 'other node')}")
+    return out
+
+
+def shallow_search(state: TreeState, events: Sequence[Event]) -> list[Finding]:
+    f, s = state.finished, state.started
+    if f is None or s is None or f.outcome == "success":
+        return []
+    expected = s.task.get("expected_steps")
+    if not isinstance(expected, int) or expected <= 0:
+        return []
+    deepest = max((n.depth for n in state.nodes.values()), default=0)
+    if deepest >= expected:
+        return []
+    tips = sorted(n.id for n in state.nodes.values() if n.depth == deepest)
+    return [Finding(kind="shallow_search", nodes=tuple(tips),
+                    detail=f"the search stopped ({f.stop_reason}) at depth {deepest}, short of the task's "
+                           f"{expected} expected steps; deepest: {_names(tips)}")]
+
+
+def alerts(state: TreeState, events: Sequence[Event]) -> list[Finding]:
+    by_alert: dict[str, list[str]] = {}
+    for node, raised in state.alerts.items():
+        for alert in raised:
+            by_alert.setdefault(alert, []).append(node)
+    return [Finding(kind="alert", nodes=tuple(nodes), detail=f"reflection raised the {alert} alert at {_names(nodes)}")
+            for alert, nodes in by_alert.items()]
+
+
+def duplicate_expansions(state: TreeState, events: Sequence[Event]) -> list[Finding]:
+    heavy: list[tuple[str, int, int]] = []
+    for e in events:
+        if isinstance(e, NodeExpanded) and e.candidates:
+            dup = sum(c.duplicate_of is not None for c in e.candidates)
+            if dup * 2 >= len(e.candidates) and dup:
+                heavy.append((e.node, dup, len(e.candidates)))
+    if not heavy:
+        return []
+    nodes = tuple(h[0] for h in heavy)
+    rejected = sum(h[1] for h in heavy)
+    proposed = sum(h[2] for h in heavy)
+    return [Finding(kind="mostly_duplicates", nodes=nodes,
+                    detail=f"{_n(len(heavy), 'expansion')} had at least half their candidates rejected as duplicates "
+                           f"({rejected} of {proposed}): {_names(nodes)}")]
+
+
+def replay_coverage(state: TreeState, events: Sequence[Event]) -> list[Finding]:
+    """Calls a replay could not serve from its cache (answered live or skipped) and abandoned expansions."""
+    replay = bool(state.started and state.started.options.get("replay_of"))
+    live: dict[str, int] = {}
+    skipped: dict[str, int] = {}
+    for e in events:
+        if isinstance(e, LLMCalled):
+            if e.source == "skipped":
+                skipped[e.node] = skipped.get(e.node, 0) + 1
+            elif e.source == "live" and replay:
+                live[e.node] = live.get(e.node, 0) + 1
+    out = []
+    if live:
+        nodes = tuple(live)
+        out.append(Finding(kind="cache_miss", nodes=nodes,
+                           detail=f"{_n(sum(live.values()), 'call')} of this replay missed the cache and were answered "
+                                  f"live, at {_names(nodes)}"))
+    if skipped:
+        nodes = tuple(skipped)
+        out.append(Finding(kind="skipped_call", nodes=nodes,
+                           detail=f"{_n(sum(skipped.values()), 'call')} skipped, at {_names(nodes)}"))
+    for e in events:
+        if isinstance(e, NodeExpanded) and e.abandoned:
+            out.append(Finding(kind="abandoned", nodes=(e.node,),
+                               detail=f"the expansion of {e.node} was abandoned: {e.reason or 'a call was skipped'}"))
+    return out
+
+
+def errors(state: TreeState, events: Sequence[Event]) -> list[Finding]:
+    """Invalid actions, unparseable judge answers and failed calls."""
+    out = []
+    invalid = tuple(n.id for n in state.nodes.values() if n.invalid)
+    if invalid:
+        out.append(Finding(kind="invalid_action", nodes=invalid,
+                           detail=f"the environment refused the action of {_names(invalid)}"))
+    unparsed = tuple(n.id for n in state.nodes.values() if n.judge_error)
+    if unparsed:
+        out.append(Finding(kind="judge_error", nodes=unparsed,
+                           detail=f"the judge's answer did not parse (scored 0.0) for {_names(unparsed)}"))
+    failed = tuple(dict.fromkeys(e.node for e in events if isinstance(e, LLMCalled) and e.error))
+    if failed:
+        out.append(Finding(kind="llm_error", nodes=failed, detail=f"calls failed at {_names(failed)}"))
+    f = state.finished
+    if f is not None and f.outcome == "error":
+        out.append(Finding(kind="run_error", nodes=(ROOT,), detail=f"the run ended in an error: {f.error}"))
+    return out
+
+
+DETECTORS: tuple[Callable[[TreeState, Sequence[Event]], list[Finding]], ...] = (
+    errors, judge_disagreement, ineffective_actions, repeats_and_loops, shallow_search, alerts,
+    duplicate_expansions, replay_coverage)
+FINDING_KINDS = ("run_error", "invalid_action", "judge_error", "llm_error", "judge_overrated", "judge_underrated",
+                 "ineffective_action", "repeated_action", "loop", "shallow_search", "alert", "mostly_duplicates",
+                 "cache_miss", "skipped_call", "abandoned")
+
+
+def detect(state: TreeState, events: Sequence[Event]) -> tuple[Finding, ...]:
+    """Every detector's findings, in DETECTORS order."""
+    return tuple(f for d in DETECTORS for f in d(state, events))

@@ -1,0 +1,61 @@
+"""The final trajectory as an image sequence on the ``step`` timeline, each frame with its next action drawn."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import rerun as rr
+
+from alpha_trace.events import ObservationCaptured, RunFinished
+from viz.entities import TRAJECTORY_ACTION, TRAJECTORY_SCREEN, TRAJECTORY_STEP
+from viz.overlays import action_overlays
+
+if TYPE_CHECKING:
+    from viz.logger import TraceLogger
+
+__all__ = ["trajectory_frames", "log_trajectory"]
+
+_SUBS = ("points", "lines", "labels")
+
+
+def trajectory_frames(logger: "TraceLogger", finished: RunFinished) -> list[tuple[int, str, str, tuple[int, int]]]:
+    """(actions done, node, screenshot hash, size) for every state along the final path, root first."""
+    on_path = set(finished.final_path)
+    frames: dict[int, tuple[int, str, str, tuple[int, int]]] = {}
+    for e in logger.events:
+        if isinstance(e, ObservationCaptured) and e.node in on_path:
+            frames[len(e.prefix)] = (len(e.prefix), e.node, e.screenshot, (e.width, e.height))
+    return [frames[k] for k in sorted(frames) if k <= len(finished.final_actions)]
+
+
+def log_trajectory(logger: "TraceLogger", finished: RunFinished) -> int:
+    """Log the frames; frame k shows the screen after k actions with action k+1 marked. Returns the count."""
+    rec = logger.rec
+    actions = finished.final_actions
+    frames = trajectory_frames(logger, finished)
+    logged = 0
+    for done, node_id, digest, size in frames:
+        got = logger._images(digest)
+        if got is None:
+            continue
+        rec.set_time("step", sequence=done)
+        rec.log(TRAJECTORY_SCREEN, rr.EncodedImage(contents=got[0], media_type=got[1]))
+        nxt = actions[done] if done < len(actions) else None
+        overlays = {o.sub: o.archetype for o in action_overlays([nxt] if nxt else [], size)}
+        for sub in _SUBS:
+            rec.log(f"{TRAJECTORY_ACTION}/{sub}", overlays[sub] if sub in overlays else rr.Clear(recursive=False))
+        node = logger.state.nodes.get(node_id)
+        value = f"{node.value:+.2f}" if node is not None and node.value is not None else "n/a"
+        reason = (node.reason if node is not None else "").strip()
+        text = (f"# Step {done} of {len(actions)}\n\nnode **{node_id}**, judge value {value}\n\n"
+                f"next action: `{nxt}`\n" if nxt else
+                f"# Step {done} of {len(actions)}: the final screen\n\nnode **{node_id}**, judge value {value}, "
+                f"outcome **{finished.outcome}** ({finished.stop_reason})\n")
+        if reason:
+            text += f"\njudge's reason:\n\n{reason}\n"
+        rec.log(TRAJECTORY_STEP, rr.TextDocument(text, media_type=rr.MediaType.MARKDOWN))
+        logger.counts["documents"] += 1
+        logged += 1
+    rec.disable_timeline("step")
+    logger._time = None  # the logger's notion of the current time is no longer the stream's
+    return logged
