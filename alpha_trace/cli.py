@@ -211,24 +211,41 @@ def demo(
     out_dir: Path = typer.Option(Path("runs/demo"), "--out", help="Folder for the trace and its companions."),
     seed: int = typer.Option(0, help="Run seed."),
 ) -> None:
-    """The whole loop on the built-in simulator: run the agent and record it, then inspect the trace."""
+    """The whole loop on the built-in simulator: run and record, replay and verify, explain, save an .rrd."""
     try:
         from alpha_trace.config import RunOptions, SearchConfig
         from alpha_trace.llm.factory import client_from_spec
         from alpha_trace.runner import run_search
         from recorder import McapRecorder
-        from recorder.commands import format_info, info_dict
+        from recorder.commands import info_dict
+        from replay import replay_trace
+        from viz import explain, export_rrd, format_explanation
 
         out_dir.mkdir(parents=True, exist_ok=True)
         trace = out_dir / "demo.mcap"
-        typer.echo(f"[1/2] running Agent Alpha on {task} (scripted model, seed {seed}) ...")
+        typer.echo(f"[1/5] running Agent Alpha on {task} (scripted model, seed {seed}) ...")
         with McapRecorder(trace) as recorder:
             result = run_search(task, SearchConfig(seed=seed), client_from_spec("scripted"), recorder,
                                 options=RunOptions(output=str(trace)))
         typer.echo(f"      {result.outcome} ({result.stop_reason}): {result.iterations} iterations, {result.nodes} nodes,"
                    f" {result.llm_calls} LLM calls, {result.wall_s:.1f} s")
-        typer.echo(f"[2/2] trace recorded: {trace}")
-        typer.echo(format_info(info_dict(trace)))
+        info = info_dict(trace)
+        typer.echo(f"[2/5] trace recorded: {trace} ({info['bytes']['total'] / 1e6:.1f} MB,"
+                   f" {info['counts']['unique_screenshots']} unique screenshots)")
+        typer.echo("[3/5] replaying from the trace's cache with --verify ...")
+        replayed = replay_trace(trace, verify=True, output=out_dir / "demo.replay.mcap")
+        cov = replayed.coverage.to_dict()
+        verdict = "identical" if replayed.identical else f"DIVERGED: {replayed.first_divergence}"
+        typer.echo(f"      {verdict}; calls served: {cov.get('cached', 0)} cached, {cov.get('live', 0)} live,"
+                   f" {cov.get('skipped', 0)} skipped")
+        typer.echo("[4/5] explaining the run ...")
+        typer.echo("\n".join("      " + line for line in format_explanation(explain(trace)).splitlines()))
+        rrd = out_dir / "demo.rrd"
+        export_rrd(trace, rrd)
+        typer.echo(f"[5/5] Rerun recording saved: {rrd}")
+        typer.echo(f"      open it with:  .venv/bin/rerun {rrd}   (or: alpha-trace view {trace} --serve)")
+        if not replayed.identical:
+            raise typer.Exit(1)
     except AlphaTraceError as exc:
         _fail(exc)
 
