@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import sys
+import warnings
+from collections.abc import Iterator
 from pathlib import Path
 from typing import List, Optional
 
@@ -317,6 +320,16 @@ def check_command(paths: List[Path] = typer.Argument(..., help="Traces, or folde
         raise typer.Exit(1)
 
 
+@contextlib.contextmanager
+def _warnings_as_lines() -> Iterator[None]:
+    """A damaged trace warns; say so in one line on stderr, not as a Python warning."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        yield
+    for w in caught:
+        typer.echo(f"warning: {w.message}", err=True)
+
+
 @app.command("view")
 def view_command(
     trace: Path = typer.Argument(..., help="A .mcap trace."),
@@ -330,7 +343,8 @@ def view_command(
         from viz.viewer import choose_view, open_command, serve_rrd, spawn_rrd
 
         choice = choose_view(trace, save=save, serve=serve, spawn=spawn)
-        counts = export_rrd(trace, choice.rrd)
+        with _warnings_as_lines():
+            counts = export_rrd(trace, choice.rrd)
         typer.echo(f"wrote {choice.rrd}: {counts['nodes']} nodes, {counts['images']} screenshots, "
                    f"{counts['findings']} findings")
         if choice.action == "save":
@@ -341,10 +355,7 @@ def view_command(
         else:
             with serve_rrd(choice.rrd) as served:
                 typer.echo(f"serving the web viewer at {served.url} (Ctrl-C to stop)")
-                try:
-                    served.process.wait()
-                except KeyboardInterrupt:
-                    pass
+                served.wait()
     except AlphaTraceError as exc:
         _fail(exc)
 
@@ -356,7 +367,8 @@ def explain_command(trace: Path = typer.Argument(..., help="A .mcap trace."),
     try:
         from viz.explain import explain, format_explanation
 
-        explanation = explain(trace)
+        with _warnings_as_lines():
+            explanation = explain(trace)
     except AlphaTraceError as exc:
         _fail(exc)
         return

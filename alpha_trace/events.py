@@ -12,7 +12,7 @@ import dataclasses
 import types
 import typing
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Callable
 
 __all__ = [
     "Event",
@@ -247,37 +247,55 @@ def to_dict(event: Event) -> dict[str, Any]:
     return out
 
 
-_HINTS: dict[type, dict[str, Any]] = {}
+# Decoding: each class's field converters are worked out once from its type hints (walking the
+# hints for every value made decoding the slowest part of reading a trace).
+_Converter = Callable[[Any], Any]
+_MISSING = object()
 
 
-def _hints(cls: type) -> dict[str, Any]:
-    if cls not in _HINTS:
-        _HINTS[cls] = typing.get_type_hints(cls)
-    return _HINTS[cls]
+def _nullable(conv: _Converter) -> _Converter:
+    return lambda v: None if v is None else conv(v)
 
 
-def _decode(tp: Any, value: Any) -> Any:
-    if value is None:
-        return None
+def _converter(tp: Any) -> _Converter | None:
+    """A function mapping a JSON value to the field's Python value (None: the value as it is)."""
     origin = typing.get_origin(tp)
     if origin in (typing.Union, types.UnionType):
         args = [a for a in typing.get_args(tp) if a is not type(None)]
-        return _decode(args[0], value) if len(args) == 1 else value
+        return _converter(args[0]) if len(args) == 1 else None
     if origin is tuple:
-        (inner, *_rest) = typing.get_args(tp)
-        return tuple(_decode(inner, v) for v in value)
+        inner = _converter(typing.get_args(tp)[0])
+        if inner is None:
+            return _nullable(tuple)
+        item = _nullable(inner)
+        return _nullable(lambda v: tuple(item(x) for x in v))
     if isinstance(tp, type) and dataclasses.is_dataclass(tp):
-        hints = _hints(tp)
-        return tp(**{f.name: _decode(hints[f.name], value[f.name]) for f in dataclasses.fields(tp) if f.name in value})
-    if tp is float and isinstance(value, int):
-        return float(value)
-    return value
+        return _nullable(_dataclass_decoder(tp))
+    if tp is float:
+        return _nullable(lambda v: float(v) if isinstance(v, int) else v)
+    return None
+
+
+def _dataclass_decoder(cls: type) -> _Converter:
+    hints = typing.get_type_hints(cls)
+    plan = [(f.name, _converter(hints[f.name])) for f in dataclasses.fields(cls)]
+
+    def build(value: dict[str, Any]) -> Any:
+        return cls(**{name: (v if conv is None else conv(v)) for name, conv in plan
+                      if (v := value.get(name, _MISSING)) is not _MISSING})
+    return build
+
+
+_DECODERS: dict[str, _Converter] = {}
 
 
 def from_dict(data: dict[str, Any]) -> Event:
     """Inverse of ``to_dict``; raises KeyError for an unknown kind."""
-    cls = EVENT_TYPES[data["kind"]]
-    return _decode(cls, data)
+    kind = data["kind"]
+    decoder = _DECODERS.get(kind)
+    if decoder is None:
+        decoder = _DECODERS[kind] = _dataclass_decoder(EVENT_TYPES[kind])
+    return decoder(data)
 
 
 def comparable(event: Event | dict[str, Any]) -> dict[str, Any]:

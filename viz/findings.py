@@ -149,6 +149,26 @@ def shallow_search(state: TreeState, events: Sequence[Event]) -> list[Finding]:
                            f"{expected} expected steps; deepest: {_names(tips)}")]
 
 
+def no_accepted_terminal(state: TreeState, events: Sequence[Event]) -> list[Finding]:
+    """A failed run that stopped without accepting a terminal: which done()/fail() came closest, if any."""
+    f, s = state.finished, state.started
+    if f is None or f.outcome != "failure" or f.stop_reason in ("accepted", "error"):
+        return []
+    accept = s.config.get("accept", 0.9) if s is not None else 0.9
+    terminals = sorted((n for n in state.nodes.values() if n.terminal and n.value is not None),
+                       key=lambda n: (-(n.value or 0.0), n.id))
+    if not terminals:
+        end = f.final_path[-1] if f.final_path else ROOT
+        return [Finding(kind="no_accepted_terminal", nodes=(end,),
+                        detail=f"the search stopped ({f.stop_reason}) before any done() or fail() was proposed; "
+                               f"the final path ends at the non-terminal {end}")]
+    best = terminals[:3]
+    shown = ", ".join(f"{n.id} {_act(n)} {n.value:+.2f}" for n in best)
+    return [Finding(kind="no_accepted_terminal", nodes=tuple(n.id for n in best),
+                    detail=f"the search stopped ({f.stop_reason}) with no terminal at the accept value {accept}; "
+                           f"the best: {shown}")]
+
+
 def alerts(state: TreeState, events: Sequence[Event]) -> list[Finding]:
     by_alert: dict[str, list[str]] = {}
     for node, raised in state.alerts.items():
@@ -224,11 +244,11 @@ def errors(state: TreeState, events: Sequence[Event]) -> list[Finding]:
 
 
 DETECTORS: tuple[Callable[[TreeState, Sequence[Event]], list[Finding]], ...] = (
-    errors, judge_disagreement, ineffective_actions, repeats_and_loops, shallow_search, alerts,
+    errors, judge_disagreement, no_accepted_terminal, ineffective_actions, repeats_and_loops, shallow_search, alerts,
     duplicate_expansions, replay_coverage)
 FINDING_KINDS = ("run_error", "invalid_action", "judge_error", "llm_error", "judge_overrated", "judge_underrated",
-                 "ineffective_action", "repeated_action", "loop", "shallow_search", "alert", "mostly_duplicates",
-                 "cache_miss", "skipped_call", "abandoned")
+                 "no_accepted_terminal", "ineffective_action", "repeated_action", "loop", "shallow_search", "alert",
+                 "mostly_duplicates", "cache_miss", "skipped_call", "abandoned")
 
 
 def detect(state: TreeState, events: Sequence[Event]) -> tuple[Finding, ...]:

@@ -10,12 +10,6 @@ __all__ = ["event_line"]
 
 def event_line(e: Event) -> tuple[str, str]:
     """(text, level) for one event; level is a rerun TextLogLevel name (INFO, WARN, ERROR, DEBUG)."""
-    if isinstance(e, RunStarted):
-        return f"run started: {e.task.get('id')} — {e.task.get('instruction', '')}", "INFO"
-    if isinstance(e, ObservationCaptured):
-        return f"screen of {e.node} after {len(e.prefix)} actions ({e.width}×{e.height}, {e.screenshot[:10]})", "DEBUG"
-    if isinstance(e, NodeSelected):
-        return f"selected {' › '.join(e.path)} (leaf {e.leaf or 'none'})", "INFO"
     if isinstance(e, LLMCalled):
         usage = e.usage or {}
         text = (f"{e.purpose} call for {e.node} sample {e.sample}: {e.source}, "
@@ -23,6 +17,12 @@ def event_line(e: Event) -> tuple[str, str]:
         if e.error:
             return f"{text}; error: {e.error}", "ERROR"
         return text, "WARN" if e.source == "skipped" else "DEBUG"
+    if isinstance(e, RunStarted):
+        return f"run started: {e.task.get('id')} — {e.task.get('instruction', '')}", "INFO"
+    if isinstance(e, ObservationCaptured):
+        return f"screen of {e.node} after {len(e.prefix)} actions ({e.width}×{e.height}, {e.screenshot[:10]})", "DEBUG"
+    if isinstance(e, NodeSelected):
+        return f"selected {' › '.join(e.path)} (leaf {e.leaf or 'none'})", "INFO"
     if isinstance(e, NodeExpanded):
         if e.abandoned:
             return f"expansion of {e.node} abandoned: {e.reason}", "WARN"

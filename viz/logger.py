@@ -9,8 +9,8 @@ from typing import Any
 import numpy as np
 import rerun as rr
 
-from alpha_trace.events import (ActionExecuted, Backpropagated, Event, IterationFinished, LLMCalled, NodeEvaluated,
-                                NodeExpanded, NodeSelected, ObservationCaptured, ReflectionMade, RunFinished, RunStarted)
+from alpha_trace.events import (Backpropagated, Event, IterationFinished, LLMCalled, NodeEvaluated, NodeExpanded,
+                                NodeSelected, ObservationCaptured, ReflectionMade, RunFinished, RunStarted)
 from viz import documents as docs
 from viz.entities import (EXPLAIN, LOG, METRICS, PROMPTS, RUN, SELECTION_Q, SELECTION_UCT, node_action, node_doc,
                           node_screen)
@@ -45,9 +45,11 @@ class TraceLogger:
                  batch: bool = False, tree_every: str = "iteration") -> None:
         if tree_every not in TREE_EVERY:
             raise ValueError(f"tree_every must be one of {', '.join(TREE_EVERY)}, not {tree_every!r}")
-        self.rec, self.state, self.events = rec, TreeState(), []  # type: ignore[var-annotated]
+        self.rec, self.images = rec, images
+        self.state = TreeState()
+        self.events: list[Event] = []
         self.counts: Counter[str] = Counter()
-        self._images, self._fixed, self._batch, self._every = images, positions, batch, tree_every
+        self._fixed, self._batch, self._every = positions, batch, tree_every
         # one document per expansion, logged when it ends: its reflection, candidates, scores and calls
         self._calls: dict[str, list[LLMCalled]] = {}  # node -> the calls of its expansion, reflect to judge
         self._reflections: dict[str, ReflectionMade] = {}
@@ -96,6 +98,10 @@ class TraceLogger:
                 column.append(value)  # type: ignore[attr-defined]
         else:
             self._log(LOG, rr.TextLog(text, level=level))
+
+    def forget_time(self) -> None:
+        """Someone else set the stream's time: set it again before the next log."""
+        self._time = None
 
     def positions(self) -> Positions:
         return self._fixed if self._fixed is not None else tree_layout(self.state.parents(), aspect=TREE_ASPECT)
@@ -188,7 +194,7 @@ class TraceLogger:
         node = self.state.nodes.get(node_id)
         if node is None or node_id in self._shown or not node.screenshot:
             return
-        got = self._images(node.screenshot)
+        got = self.images(node.screenshot)
         if got is None:
             self.counts["missing_images"] += 1
             return

@@ -105,10 +105,19 @@ def open_live_sink(trace_path: str | os.PathLike[str], *,
     trace that fills as the search runs. Returns the sink and a line saying where to look."""
     from viz.viewer import has_display, open_command
 
+    from viz.errors import OutputError
+
     sink = RerunSink()
+    why = "no display"
     if has_display(environ):
-        sink.spawn()
-        return sink, "view: streaming to the Rerun viewer"
+        try:
+            sink.spawn()
+            return sink, "view: streaming to the Rerun viewer"
+        except Exception as exc:  # the viewer would not start: fall back to a file
+            why = f"the viewer did not start ({exc})"
     rrd = Path(trace_path).with_suffix(".rrd")
-    sink.save(str(rrd))
-    return sink, f"view: no display, streaming to {rrd}; open it with: {open_command(rrd)}"
+    try:
+        sink.save(str(rrd))
+    except Exception as exc:
+        raise OutputError(str(rrd), str(exc)) from None
+    return sink, f"view: {why}, streaming to {rrd}; open it with: {open_command(rrd)}"

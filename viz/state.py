@@ -6,12 +6,13 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 
 from alpha_trace.actions import Action, try_parse_action
-from alpha_trace.events import (ActionExecuted, Backpropagated, Event, IterationFinished, NodeEvaluated, NodeExpanded,
-                                ObservationCaptured, ReflectionMade, RunFinished, RunStarted)
+from alpha_trace.events import (ActionExecuted, Backpropagated, Event, IterationFinished, LLMCalled, NodeEvaluated,
+                                NodeExpanded, NodeSelected, ObservationCaptured, ReflectionMade, RunFinished, RunStarted)
 
 __all__ = ["ROOT", "NodeView", "Rejected", "TreeState", "parsed_action"]
 
 ROOT = "1"
+_PASSED_OVER = frozenset({LLMCalled, NodeSelected})  # they change no node
 
 
 @lru_cache(maxsize=8192)
@@ -115,6 +116,8 @@ class TreeState:
 
     def apply(self, event: Event) -> None:
         self.iteration, self.seq = event.iteration, event.seq
+        if type(event) in _PASSED_OVER:  # most events of a trace are LLM calls
+            return
         if isinstance(event, RunStarted):
             self.started = event
             self._node(ROOT, event.iteration)

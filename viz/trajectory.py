@@ -35,7 +35,7 @@ def log_trajectory(logger: "TraceLogger", finished: RunFinished) -> int:
     frames = trajectory_frames(logger, finished)
     logged = 0
     for done, node_id, digest, size in frames:
-        got = logger._images(digest)
+        got = logger.images(digest)
         if got is None:
             continue
         rec.set_time("step", sequence=done)
@@ -57,5 +57,5 @@ def log_trajectory(logger: "TraceLogger", finished: RunFinished) -> int:
         logger.counts["documents"] += 1
         logged += 1
     rec.disable_timeline("step")
-    logger._time = None  # the logger's notion of the current time is no longer the stream's
+    logger.forget_time()
     return logged

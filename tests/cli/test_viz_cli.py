@@ -59,8 +59,9 @@ def test_explain_human_output_is_one_line_per_finding(planted):
     res = runner.invoke(app, ["explain", str(planted)])
     assert res.exit_code == 0, res.output
     lines = res.output.strip().splitlines()
-    assert lines[0].startswith("planted/menu: failure") and len(lines) == 3
-    assert lines[1].startswith("judge_overrated:") and lines[2].startswith("ineffective_action:")
+    assert lines[0].startswith("planted/menu: failure") and len(lines) == 4
+    assert [line.split(":")[0] for line in lines[1:]] == ["judge_overrated", "no_accepted_terminal",
+                                                          "ineffective_action"]
 
 
 @pytest.mark.parametrize("command", [["view"], ["view", "--save", "x.rrd"], ["explain"], ["explain", "--json"]])
@@ -102,3 +103,33 @@ def test_run_view_streams_beside_the_trace_and_changes_no_event(tmp_path, no_dis
     assert [comparable(e) for e in a.events()] == [comparable(e) for e in b.events()]
     entities = {r.entity for r in rows(str(tmp_path / "viewed.rrd"))}
     assert {"tree", "nodes/1/screen", "trajectory/screen"} <= entities
+
+
+def test_view_serve_prints_the_url_serves_and_stops_on_sigterm(planted, tmp_path):
+    import re
+    import signal
+    import socket
+    import subprocess
+    import sys
+    import time
+    import urllib.request
+
+    proc = subprocess.Popen([sys.executable, "-m", "alpha_trace.cli", "view", str(planted), "--save",
+                             str(tmp_path / "s.rrd"), "--serve"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+    try:
+        lines = [proc.stdout.readline(), proc.stdout.readline()]
+        match = re.search(r"(http://127\.0\.0\.1:(\d+)\S*)", lines[1])
+        assert match, lines
+        with urllib.request.urlopen(match[1], timeout=10) as page:
+            assert page.status == 200 and b"<html" in page.read(2048).lower()
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(20) == 0
+        time.sleep(0.5)
+        with socket.socket() as s:  # the viewer went down with the command
+            assert s.connect_ex(("127.0.0.1", int(match[2]))) != 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        proc.stdout.close()

@@ -47,6 +47,13 @@ def test_agent_run_with_an_overconfident_judge(tmp_path):
     assert kinds["judge_overrated"] == [(finished.final_path[-1],)]
 
 
+def test_a_failed_run_that_accepted_no_terminal_names_the_closest():
+    assert by_kind(explain_events(planted_events()))["no_accepted_terminal"] == [("1.1.1",)]
+    walk = by_kind(explain_events(chain_events([("click(5, 5)", "menu")])))
+    assert walk["no_accepted_terminal"] == [("1.1",)]  # no terminal at all: the final path's end
+    assert "no_accepted_terminal" not in by_kind(explain_events(planted_events(outcome="success")))
+
+
 def test_the_reverse_disagreement_success_scored_low():
     kinds = by_kind(explain_events(planted_events(outcome="success", final_score=0.2)))
     assert kinds["judge_underrated"][0][0] == "1.1.1"
