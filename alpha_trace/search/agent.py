@@ -66,14 +66,15 @@ class AgentAlpha:
         cfg = self.config
         log.emit(RunStarted, run_id=self.run_id, task=_task_dict(self.task), config=cfg.to_dict(),
                  options=self.options.to_dict(), seed=cfg.seed, versions=self.versions)
-        envs = EnvPool(self.env_factory, self.options.workers, self.task, cfg.seed)
-        ctx = RunContext(task=self.task, config=cfg, caller=Caller(self.client, cfg.seed), envs=envs, log=log,
-                         workers=self.options.workers)
+        # No environment yet: a reset that fails must end the run as an error like any other failure.
+        ctx = RunContext(task=self.task, config=cfg, caller=Caller(self.client, cfg.seed),
+                         envs=EnvPool(self.env_factory, 0, self.task, cfg.seed), log=log, workers=self.options.workers)
         self.tree = ctx.tree
         stop, error, abandoned = "budget", None, 0
         try:
+            ctx.envs = EnvPool(self.env_factory, self.options.workers, self.task, cfg.seed)
             root = ctx.tree.root
-            obs = envs.first_observation
+            obs = ctx.envs.first_observation
             assert obs is not None
             root.screenshot = record_observation(ctx, log, root.id, (), obs)
             root.a11y = obs.a11y_tree

@@ -153,3 +153,14 @@ def test_chunk_executes_m_atomic_actions_with_fresh_calls():
     assert len(node.actions) == len(steps) and 1 <= len(steps) <= 3
     plans = [e for e in sink.of(LLMCalled) if e.purpose == "plan" and e.node == "1" and e.sample == 0]
     assert [p.chunk_step for p in plans] == list(range(len(steps)))
+
+
+def test_a_failing_reset_ends_the_run_as_an_error_with_run_finished():
+    class Broken(ToyEnvironment):
+        def reset(self, task, seed):
+            raise RuntimeError("no display")
+
+    result, sink, _f, _a = run(SearchConfig(iterations=2), factory=Broken)
+    assert result.outcome == "error" and result.stop_reason == "error"
+    assert "no display" in (result.error or "")
+    assert sink.of(RunFinished)[-1].outcome == "error"
