@@ -164,3 +164,29 @@ def test_a_failing_reset_ends_the_run_as_an_error_with_run_finished():
     assert result.outcome == "error" and result.stop_reason == "error"
     assert "no display" in (result.error or "")
     assert sink.of(RunFinished)[-1].outcome == "error"
+
+
+class Scripted4(NeverDone):
+    """Preferences, the check box, Apply, then done(); the judge never rates anything above 0."""
+
+    STEPS = ("click(80, 55)", "click(220, 152)", "click(340, 285)", "done()")
+
+    def complete(self, request):
+        if request.purpose == "ground":
+            depth = request.node.count(".")
+            return LLMResponse(text=self.STEPS[min(depth, 3)])
+        if request.purpose == "judge":
+            return LLMResponse(text="[0.0]")
+        return super().complete(request)
+
+
+@pytest.mark.parametrize("oracle", [False, True])
+def test_oracle_stop_lets_the_evaluator_end_the_search_only_when_asked(oracle):
+    cfg = SearchConfig(iterations=3, expansion=1, oracle_stop=oracle)
+    result, _sink, factory, _agent = run(cfg, client=Scripted4())
+    assert result.outcome == "success"
+    assert result.final_actions[-1] == "done()"
+    if oracle:
+        assert result.stop_reason == "accepted" and factory.evaluations == 2  # the oracle's, then the outcome's
+    else:
+        assert result.stop_reason != "accepted" and factory.evaluations == 1
