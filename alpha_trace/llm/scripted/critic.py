@@ -71,7 +71,8 @@ def progress_score(goal: Goal, actions: str, changes: str, before: list[A11yNode
     last = try_parse_action(actions.split(" ; ")[-1].strip()) if actions else None
     c_after = completion(goal, after)
     if last is not None and last.name == "done":
-        return -0.45 + 1.4 * max(c_after, 0.75 * evidence)
+        # only what the screen shows can make a done() acceptable; remembered steps earn some credit
+        return max(-0.45 + 1.4 * c_after, -0.2 + 0.6 * evidence)
     if last is not None and last.name == "fail":
         best = max((relevance(goal, f"{n.name} {n.value}") for n in after), default=0.0)
         return 0.1 - 0.5 * min(best, 1.5)

@@ -72,7 +72,10 @@ def read_goal(instruction: str) -> Goal:
 def focus(goal: Goal, nodes: list[A11yNode]) -> Goal:
     """The goal without the words that name the application in use (its window titles): being in
     VLC is the context of 'stop VLC from ...', not its target."""
-    context = {t for n in nodes if n.role in ("window", "title-bar") for t in tokens(n.name)}
+    bars = [n for n in nodes if n.role == "panel" and any(w in n.name.lower() for w in ("taskbar", "dock", "launcher"))]
+    in_bar = lambda n: any(b.x <= n.x and n.y >= b.y and n.x + n.w <= b.x + b.w and n.y + n.h <= b.y + b.h for b in bars)
+    context = {t for n in nodes if n.role in ("window", "title-bar") or (n.role == "toggle-button" and in_bar(n))
+               for t in tokens(n.name)}
     words, specific = goal.words - context, goal.specific - context
     if not words:
         return goal
