@@ -4,6 +4,11 @@ The model is task-agnostic: it reads only the prompt text (instruction, element 
 reflection, change reports) and draws every random choice from a generator seeded by the call's
 content (its derived seed, purpose and sample), so the same request always gets the same answer.
 
+Version 1 is frozen as of the first session's end (2026-12-14). Its last changes that session, made
+against the sim sweep: look-alike groups weigh as one element, app names are context, selected list
+items and typed search text do not count as settings, remembered steps earn done() at most 0.4.
+Any further change bumps NOISE_MODEL_VERSION, says why in its commit, and re-records sample_runs/.
+
 Noise model (version 1):
 - planning: a softmax (temperature ``plan_temperature``) over step scores built from word overlap
   between the instruction and element names, plus small priors for navigation words ("Settings",
