@@ -13,7 +13,7 @@ import json
 import os
 import threading
 from collections import Counter
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
 
@@ -32,32 +32,17 @@ def request_components(request: LLMRequest) -> dict[str, Any]:
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class RecordedCall:
-    """One recorded answer and where it came from."""
+    """One recorded answer (its LLMCalled event, whose fields it exposes) and the trace it came from."""
 
-    key: str
-    purpose: str
-    node: str
-    sample: int
-    chunk_step: int
-    attempt: int
-    model: str
-    messages: tuple[dict[str, Any], ...]
-    params: Mapping[str, Any]
-    response: str
-    usage: Mapping[str, int]
-    finish_reason: str
-    error: str | None
-    source: str
-    trace: str
-    seq: int
+    event: LLMCalled
+    trace: str = ""
 
     @classmethod
     def of(cls, event: LLMCalled, trace: str = "") -> "RecordedCall":
-        return cls(key=event.key, purpose=event.purpose, node=event.node, sample=event.sample,
-                   chunk_step=event.chunk_step, attempt=event.attempt, model=event.model, messages=event.messages,
-                   params=event.params, response=event.response, usage=event.usage,
-                   finish_reason=event.finish_reason, error=event.error, source=event.source, trace=trace,
-                   seq=event.seq)
+        return cls(event=event, trace=trace)
+
+    def __getattr__(self, name: str) -> Any:  # key, purpose, node, messages, response, ... from the event
+        return getattr(self.event, name)
 
     def components(self) -> dict[str, Any]:
         """The recorded request's key components (``KEY_FIELDS``), as for a live request."""

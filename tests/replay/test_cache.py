@@ -17,10 +17,10 @@ def _request(text: str = "hello", purpose: str = "plan", sample: int = 0, seed: 
 
 
 def _recorded(request: LLMRequest, response: str, seq: int, source: str = "live") -> RecordedCall:
-    return RecordedCall(key=call_key(request), purpose=request.purpose, node=request.node, sample=request.sample,
-                        chunk_step=0, attempt=0, model=request.model, messages=request.messages,
-                        params=dict(request.params), response=response, usage={}, finish_reason="stop", error=None,
-                        source=source, trace="t.mcap", seq=seq)
+    return RecordedCall.of(LLMCalled(
+        seq=seq, iteration=1, key=call_key(request), purpose=request.purpose, node=request.node, sample=request.sample,
+        chunk_step=0, attempt=0, model=request.model, messages=request.messages, params=dict(request.params),
+        response=response, usage={}, latency_s=0.0, finish_reason="stop", error=None, source=source), "t.mcap")
 
 
 def test_repeated_keys_play_in_recorded_order_each_once():

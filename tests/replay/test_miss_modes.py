@@ -18,10 +18,11 @@ def _request(text: str, sample: int = 0) -> LLMRequest:
 
 
 def _cache(*requests: LLMRequest) -> CallCache:
-    return CallCache(RecordedCall(key=call_key(r), purpose=r.purpose, node=r.node, sample=r.sample, chunk_step=0,
-                                  attempt=0, model=r.model, messages=r.messages, params=dict(r.params),
-                                  response=f"answer {i}", usage={"prompt_tokens": 3}, finish_reason="stop",
-                                  error=None, source="live", trace="t.mcap", seq=i) for i, r in enumerate(requests))
+    return CallCache(RecordedCall.of(LLMCalled(
+        seq=i, iteration=1, key=call_key(r), purpose=r.purpose, node=r.node, sample=r.sample, chunk_step=0, attempt=0,
+        model=r.model, messages=r.messages, params=dict(r.params), response=f"answer {i}",
+        usage={"prompt_tokens": 3}, latency_s=0.0, finish_reason="stop", error=None, source="live"), "t.mcap")
+        for i, r in enumerate(requests))
 
 
 def test_a_hit_is_served_from_cache_with_the_recorded_answer():
