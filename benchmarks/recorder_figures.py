@@ -22,6 +22,9 @@ seed 0, on sim/vlc/trim-video, an infeasible task, so the scripted model runs al
   too few observations to reach 200 MB); ActionExecuted and LLMCalled references follow the
   observation they named (a derived image's recipe, its source), images that are not
   observations keep their bytes. The file is read right after it is written, so both reads come from the page cache.
+  ``nodes()`` reads the node table the recorder stored on close (recorder/_tables.py); the diagnostic
+  ``diagnostic_node_kinds_ratio`` builds the same table from the seven event kinds it is made of, as
+  the reader does for a file without stored tables (a cut or older file).
 """
 
 from __future__ import annotations

@@ -18,7 +18,7 @@ from recorder.redaction import MIN_SECRET_LENGTH, REDACTED, SECRET_SUFFIXES, Red
 from recorder.schemas import compressed_image_schema, event_schema, event_schema_bytes, schema_name
 from recorder.stats import MEAN_COLUMNS, RUN_COLUMNS, STATS_COLUMNS, runs_frame, stats_dict, stats_frame, trace_paths
 from recorder.well_known import (FOXGLOVE_IMAGE_SCHEMA, FOXGLOVE_IMAGE_TOPIC, MESSAGE_ENCODING, PNG, PROFILE,
-                                 RUN_METADATA, SCHEMA_ENCODING, SCHEMA_PREFIX, SCHEMA_VERSION,
+                                 RUN_METADATA, TABLE_PREFIX, SCHEMA_ENCODING, SCHEMA_PREFIX, SCHEMA_VERSION,
                                  SUPPORTED_SCHEMA_VERSIONS, TOPIC_PREFIX, header_profile, kind_of_topic,
                                  profile_version, topic_of)
 from recorder.writer import McapRecorder, encode_event, run_metadata
@@ -38,7 +38,7 @@ __all__ = [
     # CLI helpers
     "info_dict", "format_info", "table_frame", "write_table", "recover_file", "TABLES", "TABLE_FORMATS",
     # format
-    "SCHEMA_VERSION", "SUPPORTED_SCHEMA_VERSIONS", "PROFILE", "TOPIC_PREFIX", "SCHEMA_PREFIX", "RUN_METADATA",
+    "SCHEMA_VERSION", "SUPPORTED_SCHEMA_VERSIONS", "PROFILE", "TOPIC_PREFIX", "SCHEMA_PREFIX", "RUN_METADATA", "TABLE_PREFIX",
     "MESSAGE_ENCODING", "SCHEMA_ENCODING", "PNG", "FOXGLOVE_IMAGE_TOPIC", "FOXGLOVE_IMAGE_SCHEMA",
     "header_profile", "profile_version", "topic_of", "kind_of_topic",
     "event_schema", "event_schema_bytes", "compressed_image_schema", "schema_name",

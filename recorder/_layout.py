@@ -28,8 +28,10 @@ from mcap.records import (Attachment, AttachmentIndex, Channel, ChunkIndex, Head
                           Metadata, MetadataIndex, Schema, Statistics, SummaryOffset)
 
 from recorder.errors import CorruptChunkError, CorruptImageError, CorruptTraceError, NotMcapError, TruncatedTraceError
+from recorder.well_known import TABLE_PREFIX
 
-__all__ = ["ChunkRef", "ImageRef", "RawMessage", "Damage", "Layout", "read_layout", "read_chunk", "read_image"]
+__all__ = ["ChunkRef", "ImageRef", "RawMessage", "Damage", "Layout", "read_layout", "read_chunk", "read_image",
+           "read_deferred"]
 
 MAGIC = b"\x89MCAP0\r\n"
 _FOOTER_LEN = 9 + 20
@@ -79,7 +81,8 @@ class Layout:
     channels: Mapping[int, Channel]
     chunks: tuple[ChunkRef, ...]
     images: Mapping[str, ImageRef]
-    metadata: Mapping[str, Mapping[str, str]]
+    metadata: Mapping[str, Mapping[str, str]]  # every metadata record but the deferred ones
+    deferred: Mapping[str, tuple[int, int]]  # whole tables (TABLE_PREFIX): name -> (offset, length), read on demand
     messages: tuple[RawMessage, ...] | None  # already read by a scan; None: read chunks on demand
     damage: Damage | None
 
@@ -243,16 +246,20 @@ def read_image(f: IO[bytes], layout: Layout, digest: str) -> bytes:
     return data
 
 
-def _read_metadata(f: IO[bytes], path: str, size: int, indexes: list[MetadataIndex]) -> dict:
-    out: dict[str, dict[str, str]] = {}
-    for idx in indexes:
-        try:
-            out[idx.name] = dict(_parse(Metadata, _read_record(f, idx.offset, idx.length, Opcode.METADATA,
-                                                               size)).metadata)
-        except (_Bad, *_PARSE_ERRORS) as exc:
-            raise CorruptTraceError(path, idx.offset, f"metadata record {idx.name!r} does not parse ({exc})") \
-                from None
-    return out
+def _read_metadata(f: IO[bytes], path: str, size: int, offset: int, length: int, name: str) -> dict[str, str]:
+    try:
+        return dict(_parse(Metadata, _read_record(f, offset, length, Opcode.METADATA, size)).metadata)
+    except (_Bad, *_PARSE_ERRORS) as exc:
+        raise CorruptTraceError(path, offset, f"metadata record {name!r} does not parse ({exc})") from None
+
+
+def read_deferred(layout: Layout, name: str) -> dict[str, str] | None:
+    """A deferred metadata record (a whole table), or None when the file has none of that name."""
+    ref = layout.deferred.get(name)
+    if ref is None:
+        return None
+    with open(layout.path, "rb") as f:
+        return _read_metadata(f, layout.path, layout.size, ref[0], ref[1], name)
 
 
 _SUMMARY_TYPES = {Opcode.SCHEMA: Schema, Opcode.CHANNEL: Channel, Opcode.CHUNK_INDEX: ChunkIndex,
@@ -278,22 +285,62 @@ def _read_index(f: IO[bytes], path: str, size: int, data_start: int, header: Hea
     if crc and crc != zlib.crc32(foot[:25], zlib.crc32(summary)):
         raise _Bad("the summary fails its CRC")
     records: dict[type, list] = {t: [] for t in _SUMMARY_TYPES.values()}
+    chunks: list[ChunkRef] = []
+    images: dict[str, ImageRef] = {}
     pos = 0
     while pos < len(summary):
         op, n = struct.unpack_from("<BQ", summary, pos)
         if op not in _SUMMARY_TYPES or pos + 9 + n > len(summary):
             raise _Bad("the summary is mis-framed")
-        cls = _SUMMARY_TYPES[op]
-        records[cls].append(_parse(cls, summary[pos + 9:pos + 9 + n]))
+        if op == Opcode.ATTACHMENT_INDEX:  # one per image: parsed with struct, mcap's reader costs more
+            name, ref = _attachment_index(summary, pos + 9, pos + 9 + n)
+            images[name] = ref
+        elif op == Opcode.CHUNK_INDEX:
+            chunks.append(_chunk_index(summary, pos + 9, pos + 9 + n))
+        else:
+            cls = _SUMMARY_TYPES[op]
+            records[cls].append(_parse(cls, summary[pos + 9:pos + 9 + n]))
         pos += 9 + n
-    chunks = tuple(ChunkRef(c.chunk_start_offset, c.chunk_length, frozenset(c.message_index_offsets))
-                   for c in sorted(records[ChunkIndex], key=lambda c: c.chunk_start_offset))
-    images = {a.name: ImageRef(a.offset, a.length, a.data_size, a.media_type, a.log_time)
-              for a in records[AttachmentIndex]}
+    metadata, deferred = {}, {}
+    for idx in records[MetadataIndex]:
+        if idx.name.startswith(TABLE_PREFIX):
+            deferred[idx.name] = (idx.offset, idx.length)
+        else:
+            metadata[idx.name] = _read_metadata(f, path, size, idx.offset, idx.length, idx.name)
     return Layout(path=path, size=size, profile=header.profile, library=header.library,
                   schemas={s.id: s for s in records[Schema]}, channels={c.id: c for c in records[Channel]},
-                  chunks=chunks, images=images, metadata=_read_metadata(f, path, size, records[MetadataIndex]),
+                  chunks=tuple(sorted(chunks)), images=images, metadata=metadata, deferred=deferred,
                   messages=None, damage=None)
+
+
+_ATTACHMENT_INDEX_HEAD = struct.Struct("<QQQQQI")  # offset, length, log time, create time, data size, name length
+_CHUNK_INDEX_HEAD = struct.Struct("<QQQQI")  # start time, end time, chunk offset, chunk length, index map bytes
+
+
+def _attachment_index(buf: bytes, start: int, end: int) -> tuple[str, ImageRef]:
+    offset, length, log_time, _create, data_size, name_len = _ATTACHMENT_INDEX_HEAD.unpack_from(buf, start)
+    at = start + _ATTACHMENT_INDEX_HEAD.size
+    name = buf[at:at + name_len].decode("utf-8")
+    at += name_len
+    (media_len,) = struct.unpack_from("<I", buf, at)
+    media_type = buf[at + 4:at + 4 + media_len].decode("utf-8")
+    if at + 4 + media_len != end:
+        raise _Bad("AttachmentIndex record is mis-framed")
+    return name, ImageRef(offset, length, data_size, media_type, log_time)
+
+
+def _chunk_index(buf: bytes, start: int, end: int) -> ChunkRef:
+    """The chunk's place and the channels it holds (the keys of its message index offsets)."""
+    _start_time, _end_time, offset, length, map_len = _CHUNK_INDEX_HEAD.unpack_from(buf, start)
+    at = start + _CHUNK_INDEX_HEAD.size
+    if map_len % 10 or at + map_len > end:
+        raise _Bad("ChunkIndex record is mis-framed")
+    channels = frozenset(struct.unpack_from("<H", buf, at + i)[0] for i in range(0, map_len, 10))
+    at += map_len + 8  # the message index length follows the map
+    (comp_len,) = struct.unpack_from("<I", buf, at)
+    if at + 4 + comp_len + 16 != end:  # the compression name, then compressed and uncompressed sizes
+        raise _Bad("ChunkIndex record is mis-framed")
+    return ChunkRef(offset, length, channels)
 
 
 def _scan(f: IO[bytes], path: str, size: int, data_start: int, header: Header, why: str) -> Layout:
@@ -329,7 +376,8 @@ def _scan(f: IO[bytes], path: str, size: int, data_start: int, header: Header, w
                 images.setdefault(att.name, ImageRef(pos, 9 + length, len(att.data), att.media_type, att.log_time))
             elif opcode == Opcode.METADATA:
                 meta = _parse(Metadata, body)
-                metadata[meta.name] = dict(meta.metadata)
+                if not meta.name.startswith(TABLE_PREFIX):  # a damaged file's tables are never used
+                    metadata[meta.name] = dict(meta.metadata)
             elif opcode == Opcode.MESSAGE_INDEX:
                 _parse(MessageIndex, body)
             elif opcode == Opcode.SCHEMA:
@@ -353,7 +401,7 @@ def _scan(f: IO[bytes], path: str, size: int, data_start: int, header: Header, w
             break
         pos += 9 + length
     return Layout(path=path, size=size, profile=header.profile, library=header.library, schemas=schemas,
-                  channels=channels, chunks=tuple(chunks), images=images, metadata=metadata,
+                  channels=channels, chunks=tuple(chunks), images=images, metadata=metadata, deferred={},
                   messages=tuple(messages), damage=damage)
 
 

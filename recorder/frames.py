@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 import pandas as pd
@@ -26,19 +26,27 @@ CALL_COLUMNS = {"key": object, "purpose": object, "source": object, "model": obj
                 "error": object, "iteration": "int64", "seq": "int64"}
 ITERATION_COLUMNS = {"iteration": "int64", "tree_size": "int64", "best_value": "float64", "best_path": object,
                      "calls": "int64", "nodes_created": "int64"}
+TUPLE_COLUMNS = frozenset({"actions", "best_path"})  # object columns holding tuples of strings
 SELECTION_COLUMNS = {"iteration": "int64", "seq": "int64", "depth": "int64", "parent": object, "child": object,
                      "q": "float64", "n": "int64", "q_max": "float64", "uct": "float64", "selectable": bool,
                      "winner": bool}
 
 
-def _frame(rows: Sequence[dict[str, Any]], columns: dict[str, Any]) -> pd.DataFrame:
-    data = {}
+def columns_frame(data: Mapping[str, Sequence[Any]], columns: dict[str, Any]) -> pd.DataFrame:
+    """A frame of ``columns`` (name -> dtype) from one value list per column."""
+    out = {}
     for name, dtype in columns.items():
-        values = [r[name] for r in rows]
+        values = data[name]
         if dtype == "float64":  # None (e.g. an unselectable child's UCT) becomes NaN
             values = [math.nan if v is None else v for v in values]
-        data[name] = pd.Series(values, dtype=dtype)  # object columns keep None, not NaN
-    return pd.DataFrame(data, columns=list(columns))
+        elif name in TUPLE_COLUMNS:  # stored as JSON lists
+            values = [tuple(v) if isinstance(v, list) else v for v in values]
+        out[name] = pd.Series(values, dtype=dtype)  # object columns keep None, not NaN
+    return pd.DataFrame(out, columns=list(columns))
+
+
+def _frame(rows: Sequence[dict[str, Any]], columns: dict[str, Any]) -> pd.DataFrame:
+    return columns_frame({name: [r[name] for r in rows] for name in columns}, columns)
 
 
 def image_refs(event: Event) -> list[str]:
@@ -129,22 +137,33 @@ def nodes_frame(events: Iterable[Event]) -> pd.DataFrame:
 
 def calls_frame(events: Iterable[Event]) -> pd.DataFrame:
     """One row per LLM call."""
-    rows = [{"key": e.key, "purpose": e.purpose, "source": e.source, "model": e.model, "node": e.node,
-             "sample": e.sample, "prompt_tokens": int(e.usage.get("prompt_tokens", 0)),
-             "completion_tokens": int(e.usage.get("completion_tokens", 0)), "latency_s": e.latency_s,
-             "error": e.error, "iteration": e.iteration, "seq": e.seq}
-            for e in events if isinstance(e, LLMCalled)]
-    return _frame(rows, CALL_COLUMNS)
+    return _frame([call_row(e) for e in events if isinstance(e, LLMCalled)], CALL_COLUMNS)
+
+
+def call_row(e: LLMCalled) -> dict[str, Any]:
+    """The calls table's row of one LLMCalled."""
+    return {"key": e.key, "purpose": e.purpose, "source": e.source, "model": e.model, "node": e.node,
+            "sample": e.sample, "prompt_tokens": int(e.usage.get("prompt_tokens", 0)),
+            "completion_tokens": int(e.usage.get("completion_tokens", 0)), "latency_s": e.latency_s,
+            "error": e.error, "iteration": e.iteration, "seq": e.seq}
 
 
 def iterations_frame(events: Iterable[Event]) -> pd.DataFrame:
     """One row per finished iteration, with the calls made and nodes created in it."""
-    calls: dict[int, int] = {}
+    return _frame(iteration_rows(events), ITERATION_COLUMNS)
+
+
+def iteration_rows(events: Iterable[Event], calls: Mapping[int, int] | None = None) -> list[dict[str, Any]]:
+    """The iterations table's rows; ``calls`` (iteration -> LLM calls) when the LLMCalled events
+    were counted elsewhere, else they are counted among ``events``."""
+    counted = calls is None
+    calls = {} if calls is None else dict(calls)
     created: dict[int, int] = {}
     rows = []
     for e in events:
         if isinstance(e, LLMCalled):
-            calls[e.iteration] = calls.get(e.iteration, 0) + 1
+            if counted:
+                calls[e.iteration] = calls.get(e.iteration, 0) + 1
         elif isinstance(e, NodeExpanded):
             created[e.iteration] = created.get(e.iteration, 0) + sum(c.child is not None for c in e.candidates)
         elif isinstance(e, IterationFinished):
@@ -152,7 +171,7 @@ def iterations_frame(events: Iterable[Event]) -> pd.DataFrame:
                          "best_path": tuple(e.best_path)})
     for r in rows:
         r.update(calls=calls.get(r["iteration"], 0), nodes_created=created.get(r["iteration"], 0))
-    return _frame(rows, ITERATION_COLUMNS)
+    return rows
 
 
 def selections_frame(events: Iterable[Event]) -> pd.DataFrame:

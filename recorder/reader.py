@@ -15,7 +15,8 @@ from alpha_trace.derived import PNG, derive, derived_parts, is_derived, recipe_d
 from alpha_trace.errors import UsageError
 from alpha_trace.events import EVENT_TYPES, Event, IterationFinished, LLMCalled, RunFinished, RunStarted, from_dict
 from recorder import frames
-from recorder._layout import Layout, RawMessage, decode_json, read_chunk, read_image, read_layout
+from recorder._layout import Layout, RawMessage, decode_json, read_chunk, read_deferred, read_image, read_layout
+from recorder._tables import NODE_KINDS, TABLES, decode_table, table_name
 from recorder.errors import (CorruptTraceError, NotATraceError, TraceError, TraceNotFoundError, TruncatedTraceError,
                              TruncatedTraceWarning, UnknownScreenshotError, UnsupportedSchemaError)
 from recorder.well_known import RUN_METADATA, SUPPORTED_SCHEMA_VERSIONS, kind_of_topic, profile_version
@@ -303,14 +304,27 @@ class TraceReader:
             return [e for e in self._events if type(e).__name__ in kinds]
         return list(self.iter_events(kinds))
 
+    def _stored_table(self, name: str) -> pd.DataFrame | None:
+        """The table the recorder wrote on close (recorder._tables), for a whole, undamaged file only."""
+        if self._layout.damage is not None:
+            return None
+        record = read_deferred(self._layout, table_name(name))
+        return decode_table(record, TABLES[name]) if record is not None else None
+
     def nodes(self) -> pd.DataFrame:
-        return frames.nodes_frame(self._only(("NodeExpanded", "ActionExecuted", "ObservationCaptured",
-                                              "NodeEvaluated", "Backpropagated", "RunFinished")))
+        stored = self._stored_table("nodes")
+        if stored is not None:
+            return stored
+        return frames.nodes_frame(self._only(tuple(k.__name__ for k in NODE_KINDS)))
 
     def calls(self) -> pd.DataFrame:
-        return frames.calls_frame(self._only(("LLMCalled",)))
+        stored = self._stored_table("calls")
+        return stored if stored is not None else frames.calls_frame(self._only(("LLMCalled",)))
 
     def iterations(self) -> pd.DataFrame:
+        stored = self._stored_table("iterations")
+        if stored is not None:
+            return stored
         return frames.iterations_frame(self._only(("LLMCalled", "NodeExpanded", "IterationFinished")))
 
     def selections(self) -> pd.DataFrame:

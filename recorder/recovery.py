@@ -13,6 +13,7 @@ from alpha_trace.events import IterationFinished
 from recorder._output import TraceOutput
 from recorder.errors import TraceWarning
 from recorder.reader import TraceReader
+from recorder._tables import TableCollector, write_tables
 
 __all__ = ["RecoveryReport", "recover"]
 
@@ -64,6 +65,7 @@ def recover(broken: str | os.PathLike[str], fixed: str | os.PathLike[str]) -> Re
             cid = out.channel(rec.topic, schema=rec.schema_name, schema_data=rec.schema_data,
                               schema_encoding=rec.schema_encoding, message_encoding=rec.message_encoding)
             out.message(cid, rec.data, log_time=rec.log_time, sequence=rec.sequence)
+        write_tables(out, TableCollector().extend(reader.events()))  # the source's (if any) were never read
         out.close()
     except BaseException:
         out.abandon()

@@ -9,6 +9,7 @@ __all__ = [
     "TOPIC_PREFIX",
     "SCHEMA_PREFIX",
     "RUN_METADATA",
+    "TABLE_PREFIX",
     "MESSAGE_ENCODING",
     "SCHEMA_ENCODING",
     "PNG",
@@ -31,6 +32,7 @@ PROFILE = "alpha-trace"  # the header's profile is "alpha-trace/<schema version>
 TOPIC_PREFIX = "/alpha_trace/"  # one topic per event kind: /alpha_trace/LLMCalled
 SCHEMA_PREFIX = "alpha_trace."  # schema names: alpha_trace.LLMCalled
 RUN_METADATA = "run"  # the metadata record written from RunStarted
+TABLE_PREFIX = "alpha_trace.table."  # metadata records of whole tables, written on close (recorder._tables)
 MESSAGE_ENCODING = "json"
 SCHEMA_ENCODING = "jsonschema"
 PNG = "image/png"

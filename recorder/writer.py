@@ -10,11 +10,12 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from alpha_trace.events import (Event, IterationFinished, LLMCalled, NodeSelected, RunFinished, RunStarted, kind_of,
-                                to_dict)
+from alpha_trace.events import (Event, IterationFinished, LLMCalled, NodeSelected, RunFinished, RunStarted, from_dict,
+                                kind_of, to_dict)
 from recorder._output import TraceOutput
 from recorder.errors import ImageDigestError, RecorderClosedError
 from recorder.redaction import Redactor
+from recorder._tables import TableCollector, write_tables
 from recorder.well_known import PNG, RUN_METADATA, SCHEMA_VERSION
 
 __all__ = ["McapRecorder", "encode_event", "run_metadata"]
@@ -80,6 +81,7 @@ class McapRecorder:
         self._at_boundary = False  # the last event ended an iteration or the run
         self._clean: set[bytes] = set()  # text the redactor found nothing in (Redactor.leaves_unchanged)
         self._lock = threading.Lock()
+        self._tables = TableCollector()  # the node, call and iteration tables, written on close
         self.events = 0
 
     # EventSink -------------------------------------------------------------------------
@@ -89,8 +91,10 @@ class McapRecorder:
         if not self.redactor.leaves_unchanged(payload, self._clean):  # a scan of new text; the walk only if needed
             data = self.redactor.value(data)
             payload = encode_event(data)
+            event = from_dict(data)  # the tables hold what the file holds
         with self._lock:
             self._check_open()
+            self._tables.add(event)
             if isinstance(event, RunStarted):
                 self._out.metadata(RUN_METADATA, run_metadata(data))
             channel = self._out.event_channel(kind_of(event))
@@ -125,9 +129,12 @@ class McapRecorder:
 
     def close(self) -> None:
         with self._lock:
-            if not self._out.closed:
-                self._write_side()
-            self._out.close()
+            try:
+                if not self._out.closed:
+                    self._write_side()
+                    write_tables(self._out, self._tables)
+            finally:
+                self._out.close()
 
     def _write_side(self) -> None:
         """End the open chunk, write the held-back events as chunks of their own, push to the OS.
