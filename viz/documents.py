@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import re
 from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 from alpha_trace.events import LLMCalled, NodeEvaluated, NodeExpanded, ReflectionMade, RunFinished, RunStarted
 
-__all__ = ["fenced", "cell", "run_doc", "calls_doc", "expansion_doc", "system_prompts", "MIN_REPEAT"]
+__all__ = ["fenced", "cell", "run_doc", "calls_doc", "expansion_doc", "system_prompts", "MIN_REPEAT", "Shown"]
 
 _TICKS = re.compile(r"`{3,}")
 
@@ -88,26 +89,39 @@ def _images(message: Mapping[str, Any]) -> list[str]:
 MIN_REPEAT = 160  # a prompt section at least this long is shown once, then referred to
 
 
-def _sections(text: str, where: str, seen: dict[str, str]) -> str:
+@dataclass(slots=True)
+class Shown:
+    """What a recording's documents already show in full, and where: whole prompts (the K plan and
+    ground samples of an expansion send the same one) and long prompt sections (the screen elements
+    the reflection, the plans, the narrations and the judge all repeat). A later occurrence is shown
+    as a reference to that place: a document's entity path and the heading of the call in it."""
+
+    prompts: dict[str, str] = field(default_factory=dict)
+    sections: dict[str, tuple[str, str]] = field(default_factory=dict)  # body -> (its heading, place)
+
+
+def _sections(text: str, where: str, seen: dict[str, tuple[str, str]]) -> str:
     """The prompt with every long section ("## ..." to the next) already shown replaced by a reference
-    to where it was shown: the K samples of an expansion, its narrations, its judge and the next
-    reflection all repeat the same screen elements. ``seen`` maps a section to that place."""
+    to where it was shown. ``seen`` maps a section's body to its heading there and that place."""
+    if len(text) < MIN_REPEAT:
+        return text
     parts = text.split("\n## ")
     out = []
     for i, part in enumerate(parts):
-        section = part if i == 0 else "## " + part
-        head, _, body = section.partition("\n")
+        head, _, body = part.partition("\n")
         if len(body) >= MIN_REPEAT:  # keyed by the body: the same elements come under different headings
             first = seen.get(body)
+            name = head if i == 0 else "## " + head
             if first is not None:
-                section = f"{head} — same as in {first}\n"
-            else:
-                seen[body] = where
-        out.append(section)
-    return "\n".join(out)
+                out.append(f"{head} — same as in {first[1]}\n" if first[0] == name else
+                           f"{head} — same as “{first[0]}” in {first[1]}\n")
+                continue
+            seen[body] = (name, where)
+        out.append(part)
+    return "\n## ".join(out)
 
 
-def _call(call: LLMCalled, systems: Mapping[str, str], seen: dict[str, str], doc: str) -> str:
+def _call(call: LLMCalled, systems: Mapping[str, str], shown: Shown, doc: str) -> str:
     usage = call.usage or {}
     where = f"{call.purpose} · sample {call.sample}" + (f" · step {call.chunk_step}" if call.chunk_step else "")
     head = f"### {where}" + (f" · attempt {call.attempt}" if call.attempt else "") + f" · {call.source}"
@@ -116,40 +130,54 @@ def _call(call: LLMCalled, systems: Mapping[str, str], seen: dict[str, str], doc
     parts = [head, " · ".join(meta)]
     if call.error:
         parts.append(f"**error:** {call.error}")
-    system = _system(call)
-    if system and systems.get(call.purpose) != system:
-        parts += ["**system**", fenced(system)]
-    user = "\n\n".join(_texts(m) for m in call.messages if m.get("role") != "system")
-    images = [h for m in call.messages if m.get("role") != "system" for h in _images(m)]
-    parts += ["**prompt**", fenced(_sections(user, f"{doc}, {where}" if doc else where, seen))]
+    system, user, images = [], [], []
+    for m in call.messages:
+        if m.get("role") == "system":
+            system.append(_texts(m))
+        else:
+            user.append(_texts(m))
+            images += _images(m)
+    system_text = "\n".join(system)
+    if system_text and systems.get(call.purpose) != system_text:
+        parts += ["**system**", fenced(system_text)]
+    prompt = "\n\n".join(user)
+    place = f"{doc}, {where}" if doc else where
+    first = shown.prompts.get(prompt)
+    if first is None:
+        shown.prompts[prompt] = place
+        parts += ["**prompt**", fenced(_sections(prompt, place, shown.sections))]
+    else:  # the same prompt as an earlier call: the K samples of a plan or a ground step
+        parts.append(f"**prompt** — same as in {first}")
     if images:
         parts.append("images: " + ", ".join(f"`{h}`" for h in images))
     parts += ["**response**", fenced(call.response or "(empty)")]
     return "\n\n".join(parts)
 
 
-def _calls(calls: Sequence[LLMCalled], systems: Mapping[str, str], seen: dict[str, str], doc: str) -> list[str]:
-    return [_call(call, systems, seen, doc) for call in calls]
+def _calls(calls: Sequence[LLMCalled], systems: Mapping[str, str], shown: Shown | None, doc: str) -> list[str]:
+    shown = Shown() if shown is None else shown
+    return [_call(call, systems, shown, doc) for call in calls]
 
 
 def calls_doc(title: str, calls: Sequence[LLMCalled], systems: Mapping[str, str], *,
-              seen: dict[str, str] | None = None, doc: str = "") -> str:
+              seen: Shown | None = None, doc: str = "") -> str:
     """A heading, then every call's prompt and answer (long repeated prompt sections shown once).
 
     Args:
         title: the document's heading.
         calls: the calls, in seq order.
         systems: purpose -> the system prompt shown elsewhere (left out here when the same).
-        seen: long prompt sections already shown, and where; shared across documents to show each once.
+        seen: the prompts and long prompt sections already shown, and where; shared across documents
+            to show each once.
         doc: this document's entity path, named by later references to its sections.
     """
-    return "\n\n".join([f"# {title}", *_calls(calls, systems, {} if seen is None else seen, doc)]) + "\n"
+    return "\n\n".join([f"# {title}", *_calls(calls, systems, seen, doc)]) + "\n"
 
 
 def expansion_doc(node: str, *, reflection: ReflectionMade | None = None, expansion: NodeExpanded | None = None,
                   evaluation: NodeEvaluated | None = None, actions: Mapping[str, str] | None = None,
                   calls: Sequence[LLMCalled] = (), systems: Mapping[str, str] | None = None,
-                  seen: dict[str, str] | None = None, doc: str = "") -> str:
+                  seen: Shown | None = None, doc: str = "") -> str:
     """Everything about one expansion, in the order it happened: the reflection on the node, the K
     candidates (with the duplicates φ rejected and the judge's score and reason for each child), then
     every call (reflect, plan, ground, narrate, judge) with its prompt and answer."""
@@ -180,7 +208,7 @@ def expansion_doc(node: str, *, reflection: ReflectionMade | None = None, expans
                         f"{cell(reason)} |")
         out.append("\n".join(rows))
     if calls:
-        out += ["## Calls", *_calls(calls, systems or {}, {} if seen is None else seen, doc)]
+        out += ["## Calls", *_calls(calls, systems or {}, seen, doc)]
         if systems:
             out.append("*system prompts are under `prompts/<purpose>`*")
     return "\n\n".join(out) + "\n"

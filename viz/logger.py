@@ -62,7 +62,7 @@ class TraceLogger:
         self._pending: dict[str, None] = {}  # nodes whose screenshot waits for their chunk to finish
         self._shown: set[str] = set()
         self._systems: dict[str, str] = {}
-        self._seen: dict[str, str] = {}  # long prompt sections already shown, and the document showing them
+        self._seen = docs.Shown()  # prompts and long prompt sections already shown, and the document showing them
         self._series: dict[str, tuple[list[int], list[int], list[float]]] = {}
         self._lines: tuple[list[int], list[int], list[str], list[str]] = ([], [], [], [])
         self._graph = GraphRows()

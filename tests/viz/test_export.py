@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
@@ -104,6 +105,82 @@ def test_one_text_document_per_expansion_with_its_reflection_scores_and_calls(tr
     reflected = next(e for e in trace.events() if type(e).__name__ == "ReflectionMade")
     assert f"## Reflection: {reflected.case}" in docs[node_doc(reflected.node, "expansion")]
 
+
+
+_REFERENCE = re.compile(r"^(?P<what>\*\*prompt\*\*|[^\n]*?) — same as (?:“(?P<as>[^”\n]+)” )?in (?P<doc>[^,\n]+), "
+                        r"(?P<where>[^\n]+)$")
+_HEADING = re.compile(r"^### (?P<where>.+?)(?: · attempt \d+)? · \w+$", re.M)
+_FENCE = re.compile(r"^(`{3,})text\n(.*?)\n\1$", re.M | re.S)
+
+
+class _Docs:
+    """The expansion documents of a recording, read the way a user reads them: a reference to where
+    a prompt or a prompt section was shown is followed there."""
+
+    def __init__(self, all_rows: list) -> None:
+        self.docs = {r.entity: (r.times["seq"], r.values("TextDocument:text")[0]) for r in all_rows
+                     if r.entity.startswith("nodes/") and r.has("TextDocument:text")}
+        self.followed = {"prompt": 0, "section": 0}
+
+    def calls(self, entity: str) -> list[tuple[str, str]]:
+        """(where, block) of every call in the document, in order."""
+        text = self.docs[entity][1]
+        heads = list(_HEADING.finditer(text))
+        return [(m["where"], text[m.start():heads[i + 1].start() if i + 1 < len(heads) else len(text)])
+                for i, m in enumerate(heads)]
+
+    def prompt(self, entity: str, block: str, seq: int) -> str:
+        """A call's prompt in full, every reference in it followed."""
+        ref = re.search(r"^\*\*prompt\*\* — same as .*$", block, re.M)
+        if ref is not None:
+            self.followed["prompt"] += 1
+            return self._at(_REFERENCE.match(ref[0]), seq)
+        shown = _FENCE.search(block, block.index("**prompt**")).group(2)
+        parts = shown.split("\n## ")
+        for i, part in enumerate(parts):
+            head, _, rest = part.partition("\n")
+            ref = _REFERENCE.match(head)
+            if ref is not None and not rest:
+                self.followed["section"] += 1
+                target = self._at(ref, seq).split("\n## ")
+                name = ref["as"] or (ref["what"] if i == 0 else "## " + ref["what"])
+                bodies = [p.partition("\n")[2] for j, p in enumerate(target)
+                          if (p.partition("\n")[0] if j == 0 else "## " + p.partition("\n")[0]) == name]
+                assert bodies, f"{ref[0]}: no section {name!r} there"
+                parts[i] = f"{ref['what']}\n{bodies[0]}"
+        return "\n## ".join(parts)
+
+    def _at(self, ref: re.Match, seq: int) -> str:
+        assert ref["doc"] in self.docs, ref[0]
+        target_seq = self.docs[ref["doc"]][0]
+        assert target_seq <= seq, ref[0]  # the viewer already has that document when this one shows
+        where, block = next(c for c in self.calls(ref["doc"]) if c[0] == ref["where"])
+        return self.prompt(ref["doc"], block, target_seq)
+
+
+def test_every_call_prompt_and_answer_can_be_read_from_its_nodes_document(trace, all_rows):
+    """A repeated prompt (the K plan and ground samples) or long prompt section (the screen elements)
+    is shown in full once; a later occurrence names a document logged no later and the call in it.
+    Following those references gives back every call's prompt exactly, and its answer is in place."""
+    docs = _Docs(all_rows)
+    calls: dict[str, list] = {}
+    for call in trace.iter_events(["LLMCalled"]):
+        calls.setdefault(call.node, []).append(call)
+    for node, recorded in calls.items():
+        entity = node_doc(node, "expansion")
+        blocks = docs.calls(entity)
+        assert len(blocks) == len(recorded)
+        for call, (where, block) in zip(recorded, blocks):
+            assert where.startswith(f"{call.purpose} · sample {call.sample}")
+            user = "\n\n".join(_texts(m) for m in call.messages if m["role"] != "system")
+            assert docs.prompt(entity, block, docs.docs[entity][0]) == user.rstrip()
+            assert call.response.strip() in block
+    assert docs.followed["prompt"] > 0 and docs.followed["section"] > 0, docs.followed
+
+
+def _texts(message: dict) -> str:
+    content = message["content"]
+    return content if isinstance(content, str) else "\n".join(p["text"] for p in content if p["type"] == "text")
 
 def test_trajectory_is_an_image_sequence_on_the_step_timeline(trace, all_rows):
     finished = trace.run_finished

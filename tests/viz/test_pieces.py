@@ -47,6 +47,26 @@ def test_long_prompt_sections_are_shown_once():
     assert "sample 2" in text
 
 
+def test_a_repeated_prompt_is_shown_once_and_its_answers_every_time():
+    from dataclasses import replace
+
+    from alpha_trace.events import LLMCalled
+    from viz.documents import Shown
+    base = next(e for e in planted_events() if isinstance(e, LLMCalled))
+    prompt = ({"role": "user", "content": [{"type": "text", "text": "## Task\nopen the menu"},
+                                           {"type": "image", "sha256": "ab" * 32}]},)
+    calls = [replace(base, sample=i, messages=prompt, response=f"answer {i}") for i in range(3)]
+    shown = Shown()
+    text = calls_doc("t", calls, {}, seen=shown, doc="nodes/1/expansion")
+    assert text.count("open the menu") == 1
+    assert text.count("**prompt** — same as in nodes/1/expansion, plan · sample 0") == 2
+    assert all(f"answer {i}" in text for i in range(3))  # every call's response is still there
+    assert text.count(f"images: `{'ab' * 6}`") == 3  # and the images each call was sent
+    later = calls_doc("u", calls[:1], {}, seen=shown, doc="nodes/2/expansion")  # the next document refers back
+    assert "open the menu" not in later and "same as in nodes/1/expansion, plan · sample 0" in later
+    assert "open the menu" in calls_doc("v", calls[:1], {})  # no shared record: shown in full
+
+
 def test_overlays_for_every_kind_of_action():
     subs = {o.sub for o in action_overlays(["moveTo(1, 2)", "dragTo(30, 40)", "write('hi')"], (100, 80))}
     assert subs == {"points", "lines"}
