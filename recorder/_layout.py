@@ -424,7 +424,11 @@ def read_layout(path: str | os.PathLike[str], *, scan: bool = False) -> Layout:
 
 
 def decode_json(data: bytes) -> dict:
-    """A message's JSON object (raises ValueError for anything else)."""
+    """A message's JSON object (raises ValueError for anything else).
+
+    The standard library, not orjson: orjson reads an integer beyond 64 bits as a float, silently,
+    and no cheap check of the text finds one (a regex over the prompts costs more than orjson saves).
+    """
     value = json.loads(data)
     if not isinstance(value, dict):
         raise ValueError("message is not a JSON object")

@@ -68,17 +68,16 @@ class TableCollector:
                 "iterations": frames.iteration_rows(self._events, self._calls_per_iteration)}
 
 
-def _plain(value: Any) -> Any:
-    if isinstance(value, float) and math.isnan(value):
-        return None  # float columns read None back as NaN
-    if isinstance(value, tuple):
-        return list(value)
-    return value
+def _column(rows: list[dict[str, Any]], name: str, dtype: Any) -> list[Any]:
+    values = [r[name] for r in rows]
+    if dtype == "float64":  # NaN is not JSON: None, which columns_frame reads back as NaN
+        return [None if v is None or math.isnan(v) else v for v in values]
+    return values  # tuples (actions, best_path) encode as lists; columns_frame makes them tuples again
 
 
 def encode_table(rows: list[dict[str, Any]], columns: Mapping[str, Any]) -> dict[str, str]:
     """A table's metadata record: columnar JSON with its row count and CRC."""
-    data = {name: [_plain(r[name]) for r in rows] for name in columns}
+    data = {name: _column(rows, name, dtype) for name, dtype in columns.items()}
     text = json.dumps(data, ensure_ascii=False, separators=(",", ":"), allow_nan=False)
     return {"format": FORMAT, "rows": str(len(rows)), "crc32": str(zlib.crc32(text.encode("utf-8"))), "columns": text}
 

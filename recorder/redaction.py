@@ -116,16 +116,20 @@ class Redactor:
         """
         if not self.secrets and not self.patterns:
             return True
-        low = payload.lower()
-        pieces = low.split(b"\\n")
+        pieces = payload.split(b"\\n")  # cut first, lower only the pieces not already known clean
         if clean is not None:
             pieces = [p for p in pieces if p not in clean]
             if not pieces:
                 return True
-        text = b"\n".join(pieces)  # a real newline: in no trigger, and never in a JSON text
+        text = b"\n".join(pieces).lower()  # a real newline: in no trigger, and never in a JSON text
+        low = None
         for secret in self.secrets:
-            escaped = _json_escaped(secret)
-            if escaped.lower() in (low if b"\\" in escaped else text):  # pieces may cut a backslash pair
+            escaped = _json_escaped(secret).lower()
+            if b"\\" in escaped:  # the pieces may cut a backslash pair: look in the whole text
+                low = payload.lower() if low is None else low
+                if escaped in low:
+                    return False
+            elif escaped in text:
                 return False
         if self.patterns:
             for trigger in _PAYLOAD_TRIGGERS if not text.isascii() else _ASCII_TRIGGERS:  # a loop, not any()

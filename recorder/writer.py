@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 import threading
 import time
 from collections.abc import Callable
 from typing import Any
+
+import orjson
 
 from alpha_trace.events import (Event, IterationFinished, LLMCalled, NodeSelected, RunFinished, RunStarted, from_dict,
                                 kind_of, to_dict)
@@ -31,6 +34,36 @@ _ENCODER = json.JSONEncoder(ensure_ascii=False, separators=(",", ":"))  # one, n
 def encode_event(data: dict[str, Any]) -> bytes:
     """The JSON bytes of one event dict (``to_dict`` output), as stored in a message."""
     return _ENCODER.encode(data).encode("utf-8")
+
+
+_CALL_KIND = b',"kind":"LLMCalled"}'
+
+
+def _call_payload(event: Event) -> bytes | None:
+    """An LLMCalled's message, encoded by orjson straight from the dataclass, or None for the general path.
+
+    The calls hold nearly all of a trace's text (prompts), and ``to_dict`` + the standard encoder
+    walked every piece of it in Python. orjson writes the same JSON value (fields in order, tuples as
+    arrays; strings escaped as the standard encoder escapes them), except that it writes NaN and
+    infinities as null: those can only be in ``latency_s`` and ``params``, so both are checked and
+    anything else odd (a non-string key, an int beyond 64 bits, a foreign type) takes the general path.
+    """
+    if type(event) is not LLMCalled or not _finite(event.latency_s) or not _finite(event.params):
+        return None
+    try:
+        return orjson.dumps(event)[:-1] + _CALL_KIND  # the object's closing brace, then to_dict's kind
+    except TypeError:
+        return None
+
+
+def _finite(value: Any) -> bool:
+    if isinstance(value, float):
+        return math.isfinite(value)
+    if isinstance(value, dict):
+        return all(_finite(v) for v in value.values())
+    if isinstance(value, (list, tuple)):
+        return all(_finite(v) for v in value)
+    return True
 
 
 def run_metadata(started: dict[str, Any]) -> dict[str, str]:
@@ -86,10 +119,13 @@ class McapRecorder:
 
     # EventSink -------------------------------------------------------------------------
     def emit(self, event: Event) -> None:
-        data = to_dict(event)
-        payload = encode_event(data)
+        payload = _call_payload(event)
+        data = None
+        if payload is None:
+            data = to_dict(event)
+            payload = encode_event(data)
         if not self.redactor.leaves_unchanged(payload, self._clean):  # a scan of new text; the walk only if needed
-            data = self.redactor.value(data)
+            data = self.redactor.value(to_dict(event) if data is None else data)
             payload = encode_event(data)
             event = from_dict(data)  # the tables hold what the file holds
         with self._lock:

@@ -196,3 +196,30 @@ def test_run_that_raises_still_leaves_a_whole_file(tmp_path):
             raise RuntimeError("search crashed")
     reader = TraceReader(tmp_path / "t.mcap")
     assert reader.complete and reader.events() == (events[0],)
+
+
+def _llm_call(**changes) -> LLMCalled:
+    base = dict(seq=0, iteration=1, key="k" * 64, purpose="plan", source="live", model="m", node="1", sample=0,
+                chunk_step=0, attempt=0, params={"temperature": 0.2, "seed": 7},
+                messages=({"role": "user", "content": [{"type": "text", "text": "tab\there \"q\" \\ \x01 é 😀"}]},),
+                response="click(1, 2)", usage={"prompt_tokens": 3}, latency_s=1e-05, finish_reason="stop",
+                error=None)
+    return LLMCalled(**{**base, **changes})
+
+
+@pytest.mark.parametrize("changes", [
+    {},  # orjson straight from the dataclass
+    {"latency_s": float("nan")},  # non-finite floats: the standard encoder, which keeps them
+    {"params": {"temperature": float("inf"), "nested": [1.5, float("-inf")]}},
+    {"params": {1: "a non-string key"}},  # orjson refuses: the general path
+    {"usage": {"prompt_tokens": 2**70}},  # beyond 64 bits
+])
+def test_every_llm_call_encoding_path_reads_back_the_same_value(tmp_path, changes):
+    call = _llm_call(**changes)
+    path = tmp_path / "c.mcap"
+    with McapRecorder(path, redact=Redactor()) as rec:
+        rec.emit(call)
+    (back,) = TraceReader(path).events()
+    expected = json.loads(json.dumps(to_dict(call)))  # what the standard library writes and reads
+    assert json.dumps(to_dict(back), sort_keys=True) == json.dumps(expected, sort_keys=True)
+    assert type(back.latency_s) is float and back.messages == call.messages
