@@ -69,7 +69,10 @@ class LocalExecutor:
                                    initializer=_quiet_worker)
         futures: dict[Future, int] = {}
         try:
-            futures = {pool.submit(fn, job): index for index, job in enumerate(jobs)}
+            # Longest first (by the jobs' own estimate), so the last job to start is a short one and
+            # no worker idles through a long tail; rows still carry their index.
+            order = sorted(range(len(jobs)), key=lambda i: -_cost(jobs[i]))
+            futures = {pool.submit(fn, jobs[index]): index for index in order}
             pending = set(futures)
             while pending:
                 done, pending = wait(pending, return_when=FIRST_COMPLETED)
@@ -79,6 +82,12 @@ class LocalExecutor:
             _stop(pool)
             raise
         pool.shutdown(wait=True)
+
+
+def _cost(job: Any) -> float:
+    """A job's relative cost if it can tell (``SweepJob.cost_hint``), else 0 (submission order kept)."""
+    hint = getattr(job, "cost_hint", None)
+    return float(hint()) if callable(hint) else 0.0
 
 
 def _stop(pool: ProcessPoolExecutor) -> None:

@@ -55,6 +55,16 @@ class SweepJob:
     base_url: str | None = None
     traces_dir: str | None = None
 
+    def cost_hint(self) -> float:
+        """How long this job may take, relative to others: a local trace's size (replays take time in
+        proportion to what they replay); 0 when unknown (a URL, a live run)."""
+        if self.mode != REPLAY or "://" in self.source:
+            return 0.0
+        try:
+            return float(os.path.getsize(self.source))
+        except OSError:
+            return 0.0
+
     @property
     def id(self) -> str:
         """A digest of everything that decides the row (never the cell's name, workers or output folder)."""

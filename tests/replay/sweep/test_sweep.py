@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import fsspec
@@ -13,6 +15,7 @@ from alpha_trace.errors import UnknownTaskError, UsageError
 from replay.errors import MissingOptionError, ReplayOptionError
 from replay.sweep import (LocalExecutor, SweepInterrupted, grid_cells, live_jobs, replay_jobs, run_job, run_sweep,
                           task_ids)
+from replay.sweep.jobs import SweepJob
 from replay.sweep.results import WALL_COLUMNS
 from replay.sweep.sources import TraceSourceError
 from tests.chat_server import ChatServer
@@ -187,3 +190,38 @@ def test_traces_read_through_fsspec_file_and_memory_urls(traces, tmp_path):
     pd.testing.assert_frame_equal(_comparable(memory, "trace", "job"), _comparable(local, "trace", "job"))
     with pytest.raises(TraceSourceError, match="matches no trace"):
         replay_jobs(["memory://sweep-test-nothing"], cells)
+
+
+@dataclass(frozen=True)
+class _TimedJob:
+    """A pool job that says how long it takes (as SweepJob.cost_hint does from a trace's size)."""
+
+    name: str
+    seconds: float
+
+    def cost_hint(self) -> float:
+        return self.seconds
+
+
+def _run_timed(job: _TimedJob) -> dict:
+    started = time.time()
+    time.sleep(job.seconds)
+    return {"name": job.name, "started": started}
+
+
+def test_the_pool_starts_the_longest_jobs_first_and_yields_every_row_under_its_index():
+    jobs = [_TimedJob("short", 0.05), _TimedJob("long", 0.6), _TimedJob("mid", 0.3), _TimedJob("tiny", 0.01)]
+    rows = dict(LocalExecutor(2).run(jobs, _run_timed))
+    assert {i: r["name"] for i, r in rows.items()} == {0: "short", 1: "long", 2: "mid", 3: "tiny"}
+    by_start = [r["name"] for r in sorted(rows.values(), key=lambda r: r["started"])]
+    assert set(by_start[:2]) == {"long", "mid"}  # the two workers took the two longest first
+    assert by_start[-1] == "tiny"
+
+
+def test_a_replay_job_estimates_its_cost_from_its_trace(tmp_path):
+    trace = tmp_path / "t.mcap"
+    trace.write_bytes(b"x" * 1234)
+    cell = grid_cells([])[0]
+    assert replay_jobs([str(trace)], [cell])[0].cost_hint() == 1234.0
+    assert SweepJob(mode="replay", source="memory://bucket/t.mcap", cell=cell).cost_hint() == 0.0
+    assert SweepJob(mode="live", source="sim/vlc/trim-video", cell=cell, seed=0).cost_hint() == 0.0
