@@ -56,14 +56,21 @@ def _call_payload(event: Event) -> bytes | None:
         return None
 
 
+_FLAT = (str, int, bool, type(None))
+
+
 def _finite(value: Any) -> bool:
-    if isinstance(value, float):
+    """No NaN or infinity anywhere in a float, or a params dict (flat, nearly always: one pass)."""
+    t = type(value)
+    if isinstance(value, float):  # subclasses too (numpy's float64)
         return math.isfinite(value)
-    if isinstance(value, dict):
-        return all(_finite(v) for v in value.values())
-    if isinstance(value, (list, tuple)):
-        return all(_finite(v) for v in value)
-    return True
+    if t is dict:
+        values = value.values()
+    elif t is list or t is tuple:
+        values = value
+    else:
+        return True
+    return all(isinstance(v, _FLAT) or _finite(v) for v in values)
 
 
 def run_metadata(started: dict[str, Any]) -> dict[str, str]:
