@@ -11,6 +11,8 @@ tables (they are written last); ``recover`` writes fresh ones for the events it 
 
 from __future__ import annotations
 
+import base64
+import binascii
 import json
 import math
 import zlib
@@ -18,6 +20,7 @@ from collections.abc import Iterable, Mapping
 from typing import Any
 
 import pandas as pd
+import zstandard
 
 from alpha_trace.events import (ActionExecuted, Backpropagated, Event, IterationFinished, LLMCalled, NodeEvaluated,
                                 NodeExpanded, ObservationCaptured, RunFinished)
@@ -28,6 +31,8 @@ __all__ = ["TABLE_PREFIX", "TABLES", "NODE_KINDS", "TableCollector", "write_tabl
 
 TABLES: dict[str, dict[str, Any]] = {"nodes": frames.NODE_COLUMNS, "calls": frames.CALL_COLUMNS,
                                      "iterations": frames.ITERATION_COLUMNS}
+ENCODING = "zstd+base64"
+_MAX_TABLE = 1 << 30  # refuse to inflate a table record claiming more
 FORMAT = "1"  # bump when recorder.frames changes how a table is built: older files then build it from events
 
 # the kinds node_table reads (as TraceReader.nodes does) and the others iteration_rows reads; all small
@@ -76,10 +81,14 @@ def _column(rows: list[dict[str, Any]], name: str, dtype: Any) -> list[Any]:
 
 
 def encode_table(rows: list[dict[str, Any]], columns: Mapping[str, Any]) -> dict[str, str]:
-    """A table's metadata record: columnar JSON with its row count and CRC."""
+    """A table's metadata record: columnar JSON, zstd-compressed and base64-encoded (a metadata value is
+    a string, and records outside chunks are not compressed: the calls table of a 4,700-call run is
+    1 MB of JSON, 5% of the trace, against about 0.2 MB so), with its row count and the JSON's CRC."""
     data = {name: _column(rows, name, dtype) for name, dtype in columns.items()}
-    text = json.dumps(data, ensure_ascii=False, separators=(",", ":"), allow_nan=False)
-    return {"format": FORMAT, "rows": str(len(rows)), "crc32": str(zlib.crc32(text.encode("utf-8"))), "columns": text}
+    text = json.dumps(data, ensure_ascii=False, separators=(",", ":"), allow_nan=False).encode("utf-8")
+    packed = base64.b64encode(zstandard.ZstdCompressor(level=3).compress(text)).decode("ascii")
+    return {"format": FORMAT, "encoding": ENCODING, "rows": str(len(rows)), "crc32": str(zlib.crc32(text)),
+            "columns": packed}
 
 
 def write_tables(out: Any, collector: TableCollector) -> None:
@@ -92,8 +101,11 @@ def decode_table(record: Mapping[str, str], columns: dict[str, Any]) -> pd.DataF
     """The frame of a stored table, or None when the record is not one this code wrote whole (other
     format, CRC or shape wrong): the caller then builds the table from the events."""
     try:
-        text = record["columns"]
-        if record.get("format") != FORMAT or str(zlib.crc32(text.encode("utf-8"))) != record.get("crc32"):
+        if record.get("format") != FORMAT or record.get("encoding") != ENCODING:
+            return None
+        text = zstandard.ZstdDecompressor().decompress(base64.b64decode(record["columns"], validate=True),
+                                                       max_output_size=_MAX_TABLE)
+        if str(zlib.crc32(text)) != record.get("crc32"):
             return None
         data = json.loads(text)
         rows = int(record["rows"])
@@ -101,5 +113,5 @@ def decode_table(record: Mapping[str, str], columns: dict[str, Any]) -> pd.DataF
                                              for c in columns):
             return None
         return frames.columns_frame(data, columns)
-    except (KeyError, ValueError, TypeError):
+    except (KeyError, ValueError, TypeError, zstandard.ZstdError, binascii.Error):
         return None

@@ -68,15 +68,24 @@ def test_a_damaged_table_record_is_ignored_and_the_table_built(tmp_path, sim_tra
     data = bytearray(sim_trace.read_bytes())
     reader = TraceReader(sim_trace)
     offset, length = reader._layout.deferred[table_name("nodes")]  # noqa: SLF001
-    at = bytes(data).index(b'"depth":[0,', offset, offset + length) + len(b'"depth":[')
-    data[at] = ord("7")  # the root's depth 0 -> 7: still JSON, still the right shape, wrong CRC
+    packed = read_deferred(reader._layout, table_name("nodes"))["columns"].encode()  # noqa: SLF001
+    at = bytes(data).index(packed, offset, offset + length) + len(packed) // 2
+    data[at] = ord("A") if data[at] != ord("A") else ord("B")  # still base64, no longer the table
     path.write_bytes(bytes(data))
     flipped = TraceReader(path)
     record = read_deferred(flipped._layout, table_name("nodes"))  # noqa: SLF001
     assert record is not None and decode_table(record, TABLES["nodes"]) is None
-    table = flipped.nodes()
-    assert table["depth"].iloc[0] == 0
-    _same(table, _built(sim_trace, "nodes"))
+    _same(flipped.nodes(), _built(sim_trace, "nodes"))
+
+
+def test_a_table_whose_json_changed_under_its_crc_is_refused(sim_trace):
+    record = dict(read_deferred(TraceReader(sim_trace)._layout, table_name("nodes")))  # noqa: SLF001
+    assert decode_table(record, TABLES["nodes"]) is not None
+    record["crc32"] = str((int(record["crc32"]) + 1) % (1 << 32))
+    assert decode_table(record, TABLES["nodes"]) is None
+    for key, value in (("format", "0"), ("encoding", "json"), ("rows", "1"), ("columns", "not base64!")):
+        good = dict(read_deferred(TraceReader(sim_trace)._layout, table_name("nodes")))  # noqa: SLF001
+        assert decode_table({**good, key: value}, TABLES["nodes"]) is None, key
 
 
 def test_a_cut_file_has_no_tables_and_recover_writes_them_for_what_it_kept(tmp_path, sim_trace):
