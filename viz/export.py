@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import gc
 import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -49,14 +52,35 @@ def _logger(rec: rr.RecordingStream, reader: Any) -> TraceLogger:
     return TraceLogger(rec, image, batch=True)
 
 
+@contextmanager
+def _collector_paused() -> Iterator[None]:
+    """Pause the cyclic garbage collector while a trace is decoded and logged. The export builds a few
+    hundred thousand containers (every prompt's dicts and lists) that all stay alive until it ends and
+    form no cycles, so each collection walks them for nothing: on the P6 trace the collections took
+    0.1-0.25 s of a 1 s export (one full collection alone 0.08-0.19 s), against none in the images-only
+    baseline. Memory is still freed by reference counting; the collector is restored after the work
+    returns, once its objects are gone, so that no collection walks them then either."""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
 def log_trace(rec: rr.RecordingStream, reader: Any, events: tuple[Event, ...] | None = None) -> dict[str, int]:
     """Log a whole trace (a recorder.TraceReader) to a recording; returns what was logged, by kind.
 
     The tree keeps the positions of the final tree from the first iteration on, so nodes stay put
     while it grows; time series and log lines are sent as columns at the end.
     """
-    logger = _logger(rec, reader)
-    for e in iter_events(reader) if events is None else events:
+    with _collector_paused():
+        return _log_all(_logger(rec, reader), iter_events(reader) if events is None else events)
+
+
+def _log_all(logger: TraceLogger, events: Any) -> dict[str, int]:
+    for e in events:
         logger.log(e)
     return logger.finish()
 
@@ -76,6 +100,11 @@ def export_rrd(trace_path: str | os.PathLike[str], rrd_path: str | os.PathLike[s
     Raises:
         recorder.TraceError: the trace cannot be read. OutputError: the .rrd cannot be written.
     """
+    with _collector_paused():
+        return _export(trace_path, rrd_path)
+
+
+def _export(trace_path: str | os.PathLike[str], rrd_path: str | os.PathLike[str] | None) -> dict[str, Any]:
     from recorder import TraceReader
 
     reader = TraceReader(trace_path)
@@ -92,9 +121,8 @@ def export_rrd(trace_path: str | os.PathLike[str], rrd_path: str | os.PathLike[s
     except Exception as exc:  # the SDK reports an unwritable file as a plain exception
         raise OutputError(str(out), str(exc)) from None
     logger = _logger(rec, reader)
-    for e in iter_events(reader):  # decoded as logged, so the SDK encodes screenshots while the rest is read
-        logger.log(e)
-    counts: dict[str, Any] = logger.finish()
+    # decoded as logged, so the SDK encodes screenshots while the rest is read
+    counts: dict[str, Any] = _log_all(logger, iter_events(reader))
     explanation = logger.explanation or explain_events(logger.events, trace=reader.path,
                                                        state=logger.state)  # no RunFinished: cut short
     focus, extra = focus_of(logger.state, explanation)

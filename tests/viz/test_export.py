@@ -238,3 +238,26 @@ def test_layout_is_deterministic_and_tidy():
 def test_unwritable_output_is_an_output_error(small_trace, tmp_path):
     with pytest.raises(OutputError, match="no such folder"):
         export_rrd(small_trace, tmp_path / "missing" / "x.rrd")
+
+
+def test_no_cyclic_collection_runs_during_an_export_and_the_collector_is_restored(small_trace, tmp_path):
+    import gc
+
+    collections: list[int] = []
+
+    def seen(phase: str, info: dict) -> None:
+        if phase == "start":
+            collections.append(info["generation"])
+
+    gc.callbacks.append(seen)
+    try:
+        assert gc.isenabled()
+        export_rrd(small_trace, tmp_path / "a.rrd")
+        assert collections == [] and gc.isenabled()
+        gc.disable()  # a caller that turned it off keeps it off
+        with pytest.raises(OutputError):
+            export_rrd(small_trace, tmp_path / "missing" / "x.rrd")
+        assert not gc.isenabled()
+    finally:
+        gc.enable()
+        gc.callbacks.remove(seen)
