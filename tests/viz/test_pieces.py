@@ -26,6 +26,35 @@ def test_fast_decoding_equals_the_readers(small_trace, tmp_path):
         assert fast == slow and [type(a) for a in fast] == [type(b) for b in slow]
 
 
+def test_fast_decoding_keeps_integers_beyond_64_bits(tmp_path):
+    """orjson reads such an integer as a float, silently: the fast path must give the reader's value."""
+    from dataclasses import replace
+
+    from alpha_trace.events import ActionExecuted, LLMCalled, RunStarted
+
+    huge = 2**64 + 1
+    events = []
+    for e in planted_events():
+        if isinstance(e, RunStarted):
+            e = replace(e, config={**e.config, "budget": {"tokens": -huge}})
+        elif isinstance(e, ActionExecuted):
+            e = replace(e, info={"counter": [huge]})
+        elif isinstance(e, LLMCalled) and e.sample == 0:
+            e = replace(e, params={**e.params, "seed": huge})
+        elif isinstance(e, LLMCalled):
+            image = {"type": "image", "derived": {"op": "zoom", "from": "ab" * 32, "box": [0, 0, huge, 1]}}
+            e = replace(e, messages=({"role": "user", "content": [{"type": "text", "text": "look"}, image]},))
+        events.append(e)
+    reader = TraceReader(write_planted(tmp_path / "huge.mcap", events))
+    fast = read_events(reader)
+    assert fast == reader.events()
+    assert next(e for e in fast if isinstance(e, RunStarted)).config["budget"]["tokens"] == -huge
+    assert next(e for e in fast if isinstance(e, ActionExecuted)).info == {"counter": [huge]}
+    calls = [e for e in fast if isinstance(e, LLMCalled)]
+    assert calls[0].params["seed"] == huge and type(calls[0].params["seed"]) is int
+    assert any(c.messages[0]["content"][1].get("derived", {}).get("box") == [0, 0, huge, 1] for c in calls)
+
+
 def test_fenced_survives_backticks_and_cells_escape_pipes():
     text = "```python\nclick(1, 2)\n```"
     block = fenced(text)
