@@ -22,7 +22,7 @@ from viz.overlays import DRAW_ORDER, LINE_RADIUS, POINT_FIELDS, action_marks
 from viz.palette import DRAG, packed
 from viz.state import ROOT, TreeState
 from viz.trajectory import log_trajectory
-from viz.treeview import GraphRows, Positions, finding_row, tree_rows
+from viz.treeview import GraphRows, Labels, Positions, finding_row, tree_rows
 
 __all__ = ["TraceLogger", "ImageSource", "TREE_EVERY"]
 
@@ -66,6 +66,7 @@ class TraceLogger:
         self._series: dict[str, tuple[list[int], list[int], list[float]]] = {}
         self._lines: tuple[list[int], list[int], list[str], list[str]] = ([], [], [], [])
         self._graph = GraphRows()
+        self._labels = Labels()
         self._docs = Rows(rr.TextDocument, ("text",), media_type=rr.MediaType.MARKDOWN)
         self._points = Rows(rr.Points2D, POINT_FIELDS, show_labels=True, draw_order=DRAW_ORDER)
         self._strips = Rows(rr.LineStrips2D, ("strips",), radii=LINE_RADIUS, colors=packed([DRAG]), draw_order=25.0)
@@ -251,7 +252,7 @@ class TraceLogger:
                                              doc=entity))
 
     def _tree(self) -> None:
-        self._graph.add(self._now, tree_rows(self.state))
+        self._graph.add(self._now, tree_rows(self.state, self._labels))
         self.counts["tree_snapshots"] += 1
         self._send_tree()
 

@@ -13,7 +13,7 @@ from viz.entities import TREE, TREE_FINDINGS, TREE_MARKS, TREE_PATH, TREE_REJECT
 from viz.palette import ACCEPTED, FAILED, FINDING, PATH, REJECTED, Rgba, packed, value_colors, visit_radii
 from viz.state import NodeView, TreeState
 
-__all__ = ["Positions", "LABEL_CHARS", "node_label", "GraphRow", "GraphRows", "tree_rows", "finding_row", "tree_logs",
+__all__ = ["Positions", "LABEL_CHARS", "node_label", "Labels", "GraphRow", "GraphRows", "tree_rows", "finding_row", "tree_logs",
            "finding_logs"]
 
 Positions = Mapping[str, tuple[float, float]]
@@ -76,14 +76,34 @@ def _halo_row(entity: str, nodes: Sequence[NodeView], colours: Sequence[Rgba] | 
                     list(labels), edges)
 
 
-def tree_rows(state: TreeState) -> list[GraphRow]:
+class Labels:
+    """Node labels remembered between snapshots: most nodes keep their value, visits and actions from
+    one iteration to the next, so their label is made once, not at every snapshot."""
+
+    __slots__ = ("_made",)
+
+    def __init__(self) -> None:
+        self._made: dict[str, tuple[float | None, int, int, str]] = {}
+
+    def __call__(self, node: NodeView) -> str:
+        made = self._made.get(node.id)
+        if made is not None and made[0] == node.value and made[1] == node.n and made[2] == len(node.actions):
+            return made[3]
+        label = node_label(node)
+        self._made[node.id] = (node.value, node.n, len(node.actions), label)
+        return label
+
+
+def tree_rows(state: TreeState, labels: Labels | None = None) -> list[GraphRow]:
     """The whole tree as it stands, one row per entity: every node, the best (or final) path, the
     rejected duplicates and the failed and accepted marks. Each entity is logged whole, so the latest
-    snapshot at a time is the tree at that time."""
+    snapshot at a time is the tree at that time. ``labels`` keeps node labels from one snapshot to
+    the next."""
     nodes = list(state.nodes.values())
     ids = [n.id for n in nodes]
+    label = labels or node_label
     out = [GraphRow(TREE, ids, ids, None, value_colors([n.value for n in nodes]),
-                    visit_radii([n.n for n in nodes]), [node_label(n) for n in nodes],
+                    visit_radii([n.n for n in nodes]), [label(n) for n in nodes],
                     [(n.parent, n.id) for n in nodes if n.parent is not None], "directed")]
     path = [state.nodes[i] for i in state.best_path if i in state.nodes]
     out.append(_halo_row(TREE_PATH, path, PATH, [f"path: {node_label(n)}" for n in path],

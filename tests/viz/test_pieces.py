@@ -175,3 +175,18 @@ def test_serve_and_spawn_together_is_a_usage_error():
 
 def test_web_viewer_url_points_at_the_grpc_proxy():
     assert web_viewer_url(9090, 9876) == "http://127.0.0.1:9090?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A9876%2Fproxy"
+
+
+def test_remembered_labels_follow_a_node_as_it_changes():
+    from viz.state import NodeView
+    from viz.treeview import Labels, node_label
+
+    labels = Labels()
+    node = NodeView(id="1.2", parent="1", depth=1, created=1, actions=["click(1, 2)"])
+    assert labels(node) == node_label(node) == "1.2 click(1, 2) N=0"
+    node.value, node.n = 0.5, 1
+    assert labels(node) == "1.2 click(1, 2) V=+0.50 N=1"
+    node.n = 3
+    assert labels(node) == "1.2 click(1, 2) V=+0.50 N=3"
+    node.actions.append("write('x')")
+    assert labels(node) == node_label(node) and "write('x')" in labels(node)
