@@ -13,6 +13,7 @@ import pandas as pd
 
 from alpha_trace.derived import PNG, derive, derived_parts, is_derived, recipe_digest
 from alpha_trace.errors import UsageError
+from alpha_trace.gcpause import collector_paused
 from alpha_trace.events import EVENT_TYPES, Event, IterationFinished, LLMCalled, RunFinished, RunStarted, from_dict
 from recorder import frames
 from recorder._layout import Layout, RawMessage, decode_json, read_chunk, read_deferred, read_image, read_layout
@@ -190,7 +191,11 @@ class TraceReader:
     def events(self) -> tuple[Event, ...]:
         """Every event, in seq order (read once, then kept)."""
         if self._events is None:
-            self._events = self._scanned if self._scanned is not None else tuple(self.iter_events())
+            if self._scanned is not None:
+                self._events = self._scanned
+            else:
+                with collector_paused():
+                    self._events = tuple(self.iter_events())
         return self._events
 
     def iter_raw(self, kinds: Iterable[str | type[Event]] | None = None) -> Iterator[RawRecord]:
