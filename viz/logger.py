@@ -18,7 +18,7 @@ from viz.entities import (EXPLAIN, LOG, METRICS, PROMPTS, RUN, SELECTION_Q, SELE
 from viz.explain import Explanation, explain_events
 from viz.layout import TREE_ASPECT, tree_layout
 from viz.lines import event_line
-from viz.overlays import DRAW_ORDER, LINE_RADIUS, POINT_FIELDS, action_marks
+from viz.overlays import LINE_RADIUS, POINT_FIELDS, action_marks
 from viz.palette import DRAG, packed
 from viz.state import ROOT, TreeState
 from viz.trajectory import log_trajectory
@@ -68,8 +68,8 @@ class TraceLogger:
         self._graph = GraphRows()
         self._labels = Labels()
         self._docs = Rows(rr.TextDocument, ("text",), media_type=rr.MediaType.MARKDOWN)
-        self._points = Rows(rr.Points2D, POINT_FIELDS, show_labels=True, draw_order=DRAW_ORDER)
-        self._strips = Rows(rr.LineStrips2D, ("strips",), radii=LINE_RADIUS, colors=packed([DRAG]), draw_order=25.0)
+        self._points = Rows(rr.Points2D, POINT_FIELDS)
+        self._strips = Rows(rr.LineStrips2D, ("strips",), radii=LINE_RADIUS, colors=packed([DRAG]))
         self.explanation: Explanation | None = None  # the findings, once the run has finished
         self._finished = False
         self._time: tuple[int, int] | None = None  # the stream's time as last set

@@ -13,7 +13,7 @@ from viz.palette import CLICK, DRAG, MOVE, TEXT, packed
 from viz.state import parsed_action
 
 __all__ = ["Overlay", "Marks", "action_marks", "action_overlays", "MARK_RADIUS", "POINT_FIELDS", "LABEL_RADIUS",
-           "DRAW_ORDER", "LINE_RADIUS"]
+           "LINE_RADIUS"]
 
 MARK_RADIUS = 12.0  # the narrator's marks are circles of radius 12 px
 # the common case, a pointer action with two integer coordinates, without the full parser
@@ -44,8 +44,10 @@ class Marks(NamedTuple):
 
 POINT_FIELDS = ("positions", "colors", "radii", "labels")  # Marks' point values, as Points2D fields
 LABEL_RADIUS = 2.0
-DRAW_ORDER = 35.0  # above the image and the drag lines
 LINE_RADIUS = 1.5
+# Neither a draw order nor show_labels is logged: Rerun's defaults already draw points (30) over lines
+# (20) over images (-10) and show the labels of an entity with few points, and every component logged
+# per node costs the .rrd footer a column per chunk (an export's footer is written at its end).
 
 
 def action_marks(actions: Sequence[str], size: tuple[int, int] = (0, 0)) -> Marks:
@@ -101,9 +103,8 @@ def action_overlays(actions: Sequence[str], size: tuple[int, int] = (0, 0)) -> l
     # numpy arrays throughout: Rerun converts them several times faster than lists of tuples
     if m.points:
         out.append(Overlay("points", rr.Points2D(np.array(m.points, dtype=np.float32), radii=np.array(m.radii, dtype=np.float32),
-                                                 colors=np.array(m.colors, dtype=np.uint32), labels=m.labels,
-                                                 show_labels=True, draw_order=DRAW_ORDER)))
+                                                 colors=np.array(m.colors, dtype=np.uint32), labels=m.labels)))
     if m.strips:
         out.append(Overlay("lines", rr.LineStrips2D(np.array(m.strips, dtype=np.float32), radii=np.float32(LINE_RADIUS),
-                                                    colors=_DRAG, draw_order=25.0)))
+                                                    colors=_DRAG)))
     return out

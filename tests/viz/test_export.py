@@ -73,6 +73,10 @@ def test_each_action_has_an_overlay_in_its_screenshot_space(trace, all_rows, sma
     marks = {r.entity: r for r in all_rows if r.entity.startswith("nodes/") and r.has("Points2D:positions")}
     assert set(marks) == {node_action(n) for n in acted} and small_rrd[1]["overlays"] == len(acted)
     assert not [r for r in all_rows if r.entity.startswith("nodes/") and "/action/" in r.entity]  # one entity a node
+    # only what varies per node: the draw order and label display are Rerun's defaults (points over
+    # lines over the image; labels of few points shown), which costs the footer no column per node
+    assert {c for r in marks.values() for c in r.columns if c.startswith("Points2D:")} == {
+        f"Points2D:{f}" for f in ("positions", "colors", "radii", "labels")}
     clicks = [n for n, a in acted.items() if a[0].startswith("click(")]
     assert clicks
     for n in clicks:
