@@ -75,11 +75,12 @@ def export_once(trace_path: str, rrd_path: str) -> dict[str, Any]:
     return export_rrd(trace_path, rrd_path)
 
 
-def _timed(fn: Any, *args: Any) -> tuple[float, float, Any]:
-    """Wall-clock and CPU seconds (all of this process's threads, Rerun's encoder among them)."""
-    t0, c0 = time.perf_counter(), time.process_time()
+def _timed(fn: Any, *args: Any) -> tuple[float, float, float, Any]:
+    """Wall-clock seconds, CPU seconds (all of this process's threads, Rerun's encoder among them) and
+    the main thread's CPU seconds (the Python side alone: the least moved by other processes)."""
+    t0, c0, m0 = time.perf_counter(), time.process_time(), time.thread_time()
     out = fn(*args)
-    return time.perf_counter() - t0, time.process_time() - c0, out
+    return time.perf_counter() - t0, time.process_time() - c0, time.thread_time() - m0, out
 
 
 def measure_p6(trace_path: str | os.PathLike[str], *, repeat: int = 3) -> dict[str, Any]:
@@ -87,23 +88,26 @@ def measure_p6(trace_path: str | os.PathLike[str], *, repeat: int = 3) -> dict[s
 
     Returns:
         export_s, images_s, ratio (export ÷ images, wall clock), target, ok, the same in CPU seconds
-        (export_cpu_s, images_cpu_s, cpu_ratio), nodes, images, and the two .rrd sizes.
+        (export_cpu_s, images_cpu_s, cpu_ratio) and in main-thread CPU seconds (export_main_s,
+        images_main_s, main_ratio), nodes, images, and the two .rrd sizes.
     """
     trace = os.fspath(trace_path)
     with tempfile.TemporaryDirectory(prefix="p6-") as tmp:
         exp_rrd, img_rrd = os.path.join(tmp, "export.rrd"), os.path.join(tmp, "images.rrd")
         export_once(trace, exp_rrd)  # warm up imports and the page cache on both sides
         images_only(trace, img_rrd)
-        exports, baselines, export_cpu, images_cpu, decodes = [], [], [], [], []
+        exports, baselines, export_cpu, images_cpu, export_main, images_main, decodes = [], [], [], [], [], [], []
         counts: dict[str, Any] = {}
         shots = 0
         for _ in range(repeat):
-            t, c, counts = _timed(export_once, trace, exp_rrd)
+            t, c, m, counts = _timed(export_once, trace, exp_rrd)
             exports.append(t)
             export_cpu.append(c)
-            t, c, shots = _timed(images_only, trace, img_rrd)
+            export_main.append(m)
+            t, c, m, shots = _timed(images_only, trace, img_rrd)
             baselines.append(t)
             images_cpu.append(c)
+            images_main.append(m)
             decodes.append(_timed(decode_only, trace)[0])
         export_s, images_s = min(exports), min(baselines)
         sizes = os.path.getsize(exp_rrd), os.path.getsize(img_rrd)
@@ -114,6 +118,8 @@ def measure_p6(trace_path: str | os.PathLike[str], *, repeat: int = 3) -> dict[s
             "target": TARGET, "ok": ratio <= TARGET, "nodes": counts.get("nodes"), "images": shots,
             "export_cpu_s": round(min(export_cpu), 3), "images_cpu_s": round(min(images_cpu), 3),
             "cpu_ratio": round(min(export_cpu) / min(images_cpu), 2),
+            "export_main_s": round(min(export_main), 3), "images_main_s": round(min(images_main), 3),
+            "main_ratio": round(min(export_main) / min(images_main), 2),
             "export_rrd_bytes": sizes[0], "images_rrd_bytes": sizes[1],
             "decode_s": round(min(decodes), 3), "floor_ratio": round((images_s + min(decodes)) / images_s, 2),
             "json_decoder": json_decoder,
@@ -132,6 +138,8 @@ def main() -> None:
     print(f"decode     {r['decode_s']:.3f} s  (open + decode every event, {r['json_decoder']}; the floor: "
           f"(images + decode) / images = {r['floor_ratio']:.2f})")
     print(f"cpu        export {r['export_cpu_s']:.3f} s, images {r['images_cpu_s']:.3f} s: ratio {r['cpu_ratio']:.2f}")
+    print(f"main       export {r['export_main_s']:.3f} s, images {r['images_main_s']:.3f} s: ratio {r['main_ratio']:.2f}"
+          "  (main thread CPU)")
     print(f"P6 ratio   {r['ratio']:.2f}  (wall clock, best of {args.repeat}; target <= {TARGET}: "
           f"{'ok' if r['ok'] else 'MISSED'})")
 
