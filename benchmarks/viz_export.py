@@ -55,18 +55,12 @@ def images_only(trace_path: str, rrd_path: str) -> int:
 def decode_only(trace_path: str) -> int:
     """The floor: open the trace and decode every event, as the export does (the cyclic collector
     paused), logging nothing."""
-    import gc
-
+    from alpha_trace.gcpause import collector_paused
     from recorder import TraceReader
     from viz._decode import read_events
 
-    was_enabled = gc.isenabled()
-    gc.disable()
-    try:
+    with collector_paused():
         return len(read_events(TraceReader(trace_path)))
-    finally:
-        if was_enabled:
-            gc.enable()
 
 
 def export_once(trace_path: str, rrd_path: str) -> dict[str, Any]:

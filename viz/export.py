@@ -2,16 +2,14 @@
 
 from __future__ import annotations
 
-import gc
 import os
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 import rerun as rr
 
 from alpha_trace.events import Event
+from alpha_trace.gcpause import collector_paused
 from viz._decode import iter_events
 from viz.blueprint import default_blueprint
 from viz.entities import APPLICATION_ID
@@ -52,30 +50,13 @@ def _logger(rec: rr.RecordingStream, reader: Any) -> TraceLogger:
     return TraceLogger(rec, image, batch=True)
 
 
-@contextmanager
-def _collector_paused() -> Iterator[None]:
-    """Pause the cyclic garbage collector while a trace is decoded and logged. The export builds a few
-    hundred thousand containers (every prompt's dicts and lists) that all stay alive until it ends and
-    form no cycles, so each collection walks them for nothing: on the P6 trace the collections took
-    0.1-0.25 s of a 1 s export (one full collection alone 0.08-0.19 s), against none in the images-only
-    baseline. Memory is still freed by reference counting; the collector is restored after the work
-    returns, once its objects are gone, so that no collection walks them then either."""
-    was_enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if was_enabled:
-            gc.enable()
-
-
 def log_trace(rec: rr.RecordingStream, reader: Any, events: tuple[Event, ...] | None = None) -> dict[str, int]:
     """Log a whole trace (a recorder.TraceReader) to a recording; returns what was logged, by kind.
 
     The tree keeps the positions of the final tree from the first iteration on, so nodes stay put
     while it grows; time series and log lines are sent as columns at the end.
     """
-    with _collector_paused():
+    with collector_paused():  # its collections walked every decoded prompt (0.1-0.25 s of an export)
         return _log_all(_logger(rec, reader), iter_events(reader) if events is None else events)
 
 
@@ -100,7 +81,7 @@ def export_rrd(trace_path: str | os.PathLike[str], rrd_path: str | os.PathLike[s
     Raises:
         recorder.TraceError: the trace cannot be read. OutputError: the .rrd cannot be written.
     """
-    with _collector_paused():
+    with collector_paused():
         return _export(trace_path, rrd_path)
 
 
