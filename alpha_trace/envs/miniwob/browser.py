@@ -33,6 +33,10 @@ CHROMIUM_ARGS = (
     "--force-device-scale-factor=1",  # one screenshot pixel is one CSS pixel: actions and a11y share coordinates
     "--force-color-profile=srgb",  # the same PNG bytes on every machine's display profile
     "--disable-smooth-scrolling",  # a wheel step lands at once, not over frames the screenshot might catch
+    # A repaint redraws whole tiles, not only the changed rect into the tile already drawn: partial raster
+    # anti-aliases edges (a button's rounded corners) one shade off a full raster, so the pixels would
+    # depend on which frames happened to be painted on the way (a click's pressed frame, under load).
+    "--disable-partial-raster",
     "--disable-extensions",
     "--no-first-run",
     "--mute-audio",
