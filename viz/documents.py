@@ -86,7 +86,7 @@ def _images(message: Mapping[str, Any]) -> list[str]:
     return out
 
 
-MIN_REPEAT = 160  # a prompt section at least this long is shown once, then referred to
+MIN_REPEAT = 160  # a prompt or prompt section at least this long is shown once, then referred to
 
 
 @dataclass(slots=True)
@@ -142,9 +142,10 @@ def _call(call: LLMCalled, systems: Mapping[str, str], shown: Shown, doc: str) -
         parts += ["**system**", fenced(system_text)]
     prompt = "\n\n".join(user)
     place = f"{doc}, {where}" if doc else where
-    first = shown.prompts.get(prompt)
+    first = shown.prompts.get(prompt) if len(prompt) >= MIN_REPEAT else None  # a short one: shown again
     if first is None:
-        shown.prompts[prompt] = place
+        if len(prompt) >= MIN_REPEAT:
+            shown.prompts[prompt] = place
         parts += ["**prompt**", fenced(_sections(prompt, place, shown.sections))]
     else:  # the same prompt as an earlier call: the K samples of a plan or a ground step
         parts.append(f"**prompt** — same as in {first}")
@@ -161,7 +162,8 @@ def _calls(calls: Sequence[LLMCalled], systems: Mapping[str, str], shown: Shown 
 
 def calls_doc(title: str, calls: Sequence[LLMCalled], systems: Mapping[str, str], *,
               seen: Shown | None = None, doc: str = "") -> str:
-    """A heading, then every call's prompt and answer (long repeated prompt sections shown once).
+    """A heading, then every call's prompt and answer (a long prompt or prompt section repeated is
+    shown once, then referred to).
 
     Args:
         title: the document's heading.

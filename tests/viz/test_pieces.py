@@ -82,8 +82,8 @@ def test_a_repeated_prompt_is_shown_once_and_its_answers_every_time():
     from alpha_trace.events import LLMCalled
     from viz.documents import Shown
     base = next(e for e in planted_events() if isinstance(e, LLMCalled))
-    prompt = ({"role": "user", "content": [{"type": "text", "text": "## Task\nopen the menu"},
-                                           {"type": "image", "sha256": "ab" * 32}]},)
+    task = "## Task\nopen the menu" + " and then the dialog" * 8  # long enough to be shown once
+    prompt = ({"role": "user", "content": [{"type": "text", "text": task}, {"type": "image", "sha256": "ab" * 32}]},)
     calls = [replace(base, sample=i, messages=prompt, response=f"answer {i}") for i in range(3)]
     shown = Shown()
     text = calls_doc("t", calls, {}, seen=shown, doc="nodes/1/expansion")
@@ -94,6 +94,8 @@ def test_a_repeated_prompt_is_shown_once_and_its_answers_every_time():
     later = calls_doc("u", calls[:1], {}, seen=shown, doc="nodes/2/expansion")  # the next document refers back
     assert "open the menu" not in later and "same as in nodes/1/expansion, plan · sample 0" in later
     assert "open the menu" in calls_doc("v", calls[:1], {})  # no shared record: shown in full
+    short = [replace(c, messages=({"role": "user", "content": "## Task\nok"},)) for c in calls]
+    assert calls_doc("w", short, {}, seen=shown).count("## Task\nok") == 3  # a short prompt is shown again
 
 
 def test_overlays_for_every_kind_of_action():
