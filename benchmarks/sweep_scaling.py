@@ -79,7 +79,34 @@ def measure_p8(traces: list[Path], *, workers: int = 2, env: str = ENV) -> dict[
             "load_average": [round(load_before, 2), round(os.getloadavg()[0], 2)], "cpus": os.cpu_count(),
             # CPU seconds the sweep got per wall second: 1 and `workers` on an idle machine; where other
             # work shares the cores (and the kernel shares them per session), less
-            "cpu_per_wall": {str(n): round(cpu[n] / seconds[n], 2) for n in seconds}}
+            "cpu_per_wall": {str(n): round(cpu[n] / seconds[n], 2) for n in seconds},
+            # the machine's own ceiling: the same pure-Python loop, alone and as `workers` processes at once
+            "machine_ceiling": machine_ceiling(workers)}
+
+
+def _spin(n: int) -> float:
+    t0, x = time.perf_counter(), 0
+    for i in range(n):
+        x += i * i % 7
+    return time.perf_counter() - t0
+
+
+def machine_ceiling(workers: int = 2, n: int = 5_000_000) -> float:
+    """What ``workers`` processes can give here at best: the speed-up of running the same CPU-bound
+    pure-Python loop (no I/O, no shared state, nothing to send back) in ``workers`` forked processes at
+    once over running it alone. On a VM whose vCPUs share physical cores, or beside other work, it is
+    well under ``workers``: P8 cannot beat it."""
+    import multiprocessing
+
+    with multiprocessing.get_context("fork").Pool(workers) as pool:
+        pool.map(_spin, [n // 10] * workers)  # the workers are up before the timing
+        alone = min(pool.map(_spin, [n])[0] for _ in range(3))  # one worker busy, the others idle
+        together = []
+        for _ in range(3):
+            t0 = time.perf_counter()
+            pool.map(_spin, [n] * workers)
+            together.append(time.perf_counter() - t0)
+    return round(workers * alone / min(together), 3)
 
 
 def _cpu_s() -> float:
@@ -113,7 +140,8 @@ def main(argv: list[str] | None = None) -> int:
           f"jobs {figure['mean_job_s']:.2f} s on average (min {figure['min_job_s']:.2f} s), "
           f"same rows: {figure['same_rows']}; {figure['in_flight']} jobs in flight with {args.workers} workers, "
           f"CPU s per wall s {figure['cpu_per_wall']}, load average {figure['load_average'][0]}-"
-          f"{figure['load_average'][1]} on {figure['cpus']} CPUs: {verdict}")
+          f"{figure['load_average'][1]} on {figure['cpus']} CPUs; the machine's ceiling (the same pure-Python "
+          f"loop alone and {args.workers} at once) {figure['machine_ceiling']}: {verdict}")
     if args.json_path:
         Path(args.json_path).write_text(json.dumps(figure, indent=1) + "\n")
     return 0
