@@ -10,9 +10,13 @@ from __future__ import annotations
 
 import ast
 import functools
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any, TypeVar
 
 from alpha_trace.errors import ActionSyntaxError
+
+T = TypeVar("T")
 
 __all__ = [
     "Action",
@@ -21,6 +25,8 @@ __all__ = [
     "TERMINAL_ACTIONS",
     "parse_action",
     "try_parse_action",
+    "read_for_environment",
+    "off_screen",
     "normalise",
     "same_function",
     "split_actions",
@@ -136,6 +142,23 @@ def try_parse_action(text: str) -> Action | None:
         return parse_action(text)
     except ActionSyntaxError:
         return None
+
+
+def read_for_environment(text: str, read: Callable[[str], T] = parse_action) -> tuple[T | None, dict[str, Any]]:
+    """An action as an environment reads it (``read``: ``parse_action``, or its own translation), or None
+    and the ``invalid_action`` info every environment reports for text it cannot read. Anything ``read``
+    raises is a bad action, never an environment failure (``click(1e999, 0)`` overflows ``int()``)."""
+    try:
+        return read(text), {}
+    except ActionSyntaxError as err:
+        return None, {"invalid_action": err.reason}
+    except Exception as err:  # noqa: BLE001 - still only a bad action
+        return None, {"invalid_action": f"cannot be read ({type(err).__name__})"}
+
+
+def off_screen(point: tuple[int, int] | None, width: int, height: int) -> bool:
+    """True when a pointer action's point lies outside a width x height screen (environments then do nothing)."""
+    return point is not None and not (0 <= point[0] < width and 0 <= point[1] < height)
 
 
 def split_actions(code: str) -> tuple[str, ...]:

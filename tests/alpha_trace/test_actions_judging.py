@@ -32,3 +32,25 @@ def test_parse_scores_good_out_of_range_wrong_length_garbage():
     assert parse_scores("[0.1, 0.2]", 3) is None
     assert parse_scores("I think the first is best", 2) is None
     assert parse_scores('["a", "b"]', 2) is None
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("click(3, 4)", None),
+    ("click(3,", "invalid_action"),
+    ("click(1e999, 0)", "invalid_action"),  # int() overflows: still only a bad action
+])
+def test_read_for_environment_refuses_what_it_cannot_read(text, expected):
+    from alpha_trace.actions import read_for_environment
+
+    action, info = read_for_environment(text)
+    if expected is None:
+        assert action is not None and action.point == (3, 4) and info == {}
+    else:
+        assert action is None and set(info) == {expected} and info[expected]
+
+
+def test_off_screen():
+    from alpha_trace.actions import off_screen
+
+    assert not off_screen(None, 10, 10) and not off_screen((0, 9), 10, 10)
+    assert off_screen((-1, 5), 10, 10) and off_screen((10, 5), 10, 10) and off_screen((5, 10), 10, 10)

@@ -17,7 +17,7 @@ from collections import OrderedDict
 from dataclasses import replace
 from typing import Any, Callable
 
-from alpha_trace.actions import try_parse_action
+from alpha_trace.actions import off_screen, read_for_environment, try_parse_action
 from alpha_trace.env import Environment, Observation, StepResult, TaskSpec, sha256_hex
 from alpha_trace.envs.miniwob import page
 from alpha_trace.envs.miniwob.browser import (BrowserPaths, browser_errors, find_browser, launch, require_extra,
@@ -26,7 +26,7 @@ from alpha_trace.envs.miniwob.describe import Capture, capture
 from alpha_trace.envs.miniwob.errors import RestoreMismatch
 from alpha_trace.envs.miniwob.registry import MiniWoBTask, miniwob_task_definition
 from alpha_trace.envs.miniwob.translate import Gesture, perform, translate
-from alpha_trace.errors import ActionSyntaxError, EnvironmentFailure
+from alpha_trace.errors import EnvironmentFailure
 
 __all__ = ["MiniWoBEnvironment", "FingerprintBook", "score_of", "instruction_of", "instantiate", "require_browser"]
 
@@ -207,19 +207,16 @@ class MiniWoBEnvironment:
     def _apply(self, action: str) -> dict[str, Any]:
         """Play one action on the page; what did not reach it is said in the returned info."""
         task = self._require()
-        try:
-            gesture = translate(action)
-        except ActionSyntaxError as err:
-            return {"invalid_action": err.reason}
-        except Exception as err:  # e.g. click(1e999, 0) overflows int(): still only a bad action
-            return {"invalid_action": f"cannot be read ({type(err).__name__})"}
+        gesture, refused = read_for_environment(action, translate)
+        if gesture is None:
+            return refused
         if gesture.name in ("done", "fail"):
             self._declared = gesture.name  # the agent's word, whatever the page says
             return {}
         if self._episode.done:
             return {"noop": "the episode has ended"}
         width, height = page.geometry(task.subdomain).task
-        if gesture.point is not None and not (0 <= gesture.point[0] < width and 0 <= gesture.point[1] < height):
+        if off_screen(gesture.point, width, height):
             return {"noop": "off-screen"}
         perform(self._driver, gesture, self._pointer)
         if gesture.point is not None:

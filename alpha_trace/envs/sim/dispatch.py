@@ -7,10 +7,9 @@ from __future__ import annotations
 
 from typing import Any, Callable
 
-from alpha_trace.actions import parse_action
+from alpha_trace.actions import off_screen, read_for_environment
 from alpha_trace.envs.sim.state import SimState
 from alpha_trace.envs.sim.widgets import POPUP, Frame, Widget
-from alpha_trace.errors import ActionSyntaxError
 
 __all__ = ["apply_action", "normalise_keys"]
 
@@ -39,15 +38,12 @@ def normalise_keys(keys: tuple[str, ...]) -> str:
 
 def apply_action(state: SimState, text: str, frame: Frame, build: Builder) -> dict[str, Any]:
     """Mutate the state by one action; ``frame`` must be the frame built from it."""
-    try:
-        action = parse_action(text)
-    except ActionSyntaxError as err:
-        return {"invalid_action": err.reason}
-    except Exception as err:  # e.g. click(1e999, 0) overflows int(): still only a bad action
-        return {"invalid_action": f"cannot be read ({type(err).__name__})"}
+    action, refused = read_for_environment(text)
+    if action is None:
+        return refused
     name, args = action.name, action.args
     point = action.point
-    if point is not None and not (0 <= point[0] < state.width and 0 <= point[1] < state.height):
+    if off_screen(point, state.width, state.height):
         return {"noop": "off-screen"}
     state.step += 1
     state.last_action = name
