@@ -29,8 +29,9 @@ def main(argv: list[str]) -> None:
         for seed in seeds:
             t0 = time.perf_counter()
             try:
-                outcome = run_search(task.id, SearchConfig(seed=seed, iterations=5, expansion=3), ScriptedModel(),
-                                     NullSink()).outcome
+                result = run_search(task.id, SearchConfig(seed=seed, iterations=5, expansion=3), ScriptedModel(),
+                                    NullSink())
+                outcome = result.outcome if result.outcome != "error" else f"error: {result.error}"
             except AlphaTraceError as exc:
                 outcome = f"error: {exc}"
             total += 1

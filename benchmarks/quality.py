@@ -202,10 +202,7 @@ def write_report(sim: pd.DataFrame, grid: Grid, docs: Path, *, expected_sim: int
              + (" (complete)." if len(sim) == expected_sim else
                 "; run the command above to make them." if not len(sim) else "; run the command again to go on."),
              ""]
-    agents = sorted(str(a) for a in sim["agent"].dropna().unique()) if len(sim) else []
-    if len(agents) > 1:
-        lines += [f"**Warning:** these runs were made by {len(agents)} versions of the agent's code "
-                  f"({', '.join(agents)}); move `runs/quality/sim.parquet` aside to make them all again.", ""]
+    lines += _versions_warning(sim, "sim")
     result: dict[str, Any] = {"sim_runs": len(sim), "sim_expected": expected_sim, "plots": {}}
     checks = targets(sim, expected_sim // max(len(grid.cells()), 1))
     result["targets"] = checks
@@ -259,6 +256,15 @@ def _describe(cell: str, grid: Grid) -> str:
     return ""
 
 
+def _versions_warning(frame: pd.DataFrame | None, name: str) -> list[str]:
+    """A warning when a part of the report mixes rows made by more than one version of the agent's code."""
+    agents = sorted(str(a) for a in frame["agent"].dropna().unique()) if frame is not None and len(frame) else []
+    if len(agents) <= 1:
+        return []
+    return [f"**Warning:** these runs were made by {len(agents)} versions of the agent's code "
+            f"({', '.join(agents)}); move `runs/quality/{name}.parquet` aside to make them all again.", ""]
+
+
 def _miniwob_section(frame: pd.DataFrame | None, expected: int, asked: bool, tasks: Sequence[str],
                      seeds: int) -> list[str]:
     lines = ["## MiniWoB++ in headless Chromium: full against greedy", ""]
@@ -273,6 +279,7 @@ def _miniwob_section(frame: pd.DataFrame | None, expected: int, asked: bool, tas
                   f"{MINIWOB_MIN_TASKS}).", ""]
     lines += [f"Tasks: {', '.join(f'`{t}`' for t in tasks)}; seeds {_seeds(seeds)}; the pages, their tasks and "
               f"their rewards are MiniWoB++'s own. {done} of {expected} runs finished.", ""]
+    lines += _versions_warning(frame, "miniwob")
     if done:
         assert frame is not None
         rows = []

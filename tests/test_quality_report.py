@@ -65,3 +65,12 @@ def test_report_only_writes_a_partial_report_from_what_finished(tmp_path):
     report = (docs / "quality.md").read_text()
     assert f"0 of {2 * len(TINY.cells())} sim runs finished" in report
     assert "Not run: none of the MiniWoB++ tasks asked for is registered" in report
+
+
+def test_a_part_of_the_report_made_by_two_code_versions_says_so():
+    from benchmarks.quality import _versions_warning
+
+    assert _versions_warning(None, "miniwob") == []
+    assert _versions_warning(pd.DataFrame({"agent": ["a1", "a1"]}), "miniwob") == []
+    (line, blank) = _versions_warning(pd.DataFrame({"agent": ["a1", "b2", None]}), "miniwob")
+    assert "2 versions" in line and "a1, b2" in line and "runs/quality/miniwob.parquet" in line and blank == ""
