@@ -13,8 +13,8 @@ import pandas as pd
 
 from alpha_trace.derived import PNG, derive, derived_parts, is_derived, recipe_digest
 from alpha_trace.errors import UsageError
-from alpha_trace.gcpause import collector_paused
 from alpha_trace.events import EVENT_TYPES, Event, IterationFinished, LLMCalled, RunFinished, RunStarted, from_dict
+from alpha_trace.gcpause import collector_paused
 from recorder import frames
 from recorder._layout import Layout, RawMessage, decode_json, read_chunk, read_deferred, read_image, read_layout
 from recorder._tables import NODE_KINDS, TABLES, decode_table, table_name

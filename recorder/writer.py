@@ -16,9 +16,9 @@ import orjson
 from alpha_trace.events import (Event, IterationFinished, LLMCalled, NodeSelected, RunFinished, RunStarted, from_dict,
                                 kind_of, to_dict)
 from recorder._output import TraceOutput
+from recorder._tables import TableCollector, write_tables
 from recorder.errors import ImageDigestError, RecorderClosedError
 from recorder.redaction import Redactor
-from recorder._tables import TableCollector, write_tables
 from recorder.well_known import PNG, RUN_METADATA, SCHEMA_VERSION
 
 __all__ = ["McapRecorder", "encode_event", "run_metadata"]
