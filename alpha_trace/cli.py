@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import contextlib
 import json
 import sys
 import warnings
-from collections.abc import Iterator
 from pathlib import Path
 from typing import List, Optional
 
@@ -22,6 +20,18 @@ export_app = typer.Typer(no_args_is_help=True, help="Write a trace in another to
 app.add_typer(export_app, name="export")
 import_app = typer.Typer(no_args_is_help=True, help="Make traces from other agents' recorded runs.")
 app.add_typer(import_app, name="import")
+
+
+def _one_line_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int,
+                      file: object = None, line: str | None = None) -> None:
+    typer.echo(f"warning: {message}", err=True)
+
+
+@app.callback()
+def _every_command() -> None:
+    # A warning (a damaged trace read up to the damage, say) is one line on stderr, as errors are,
+    # not Python's "file:line: Category: ..." with a line of source under it.
+    warnings.showwarning = _one_line_warning
 
 
 def _fail(exc: AlphaTraceError) -> None:
@@ -402,16 +412,6 @@ def sweep_command(
         raise typer.Exit(1)
 
 
-@contextlib.contextmanager
-def _warnings_as_lines() -> Iterator[None]:
-    """A damaged trace warns; say so in one line on stderr, not as a Python warning."""
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        yield
-    for w in caught:
-        typer.echo(f"warning: {w.message}", err=True)
-
-
 @app.command("view")
 def view_command(
     trace: Path = typer.Argument(..., help="A .mcap trace."),
@@ -425,8 +425,7 @@ def view_command(
         from viz.viewer import choose_view, open_command, serve_rrd, spawn_rrd
 
         choice = choose_view(trace, save=save, serve=serve, spawn=spawn)
-        with _warnings_as_lines():
-            counts = export_rrd(trace, choice.rrd)
+        counts = export_rrd(trace, choice.rrd)
         typer.echo(f"wrote {choice.rrd}: {counts['nodes']} nodes, {counts['images']} screenshots, "
                    f"{counts['findings']} findings")
         if choice.action == "save":
@@ -449,8 +448,7 @@ def explain_command(trace: Path = typer.Argument(..., help="A .mcap trace."),
     try:
         from viz.explain import explain, format_explanation
 
-        with _warnings_as_lines():
-            explanation = explain(trace)
+        explanation = explain(trace)
     except AlphaTraceError as exc:
         _fail(exc)
         return

@@ -131,3 +131,24 @@ def test_every_public_module_is_exported():
         missing = [n for n in module.__all__ if n not in recorder.__all__]
         assert not missing, (info.name, missing)
     assert all(hasattr(recorder, n) for n in recorder.__all__)
+
+
+@pytest.mark.parametrize("command", [["info"], ["table", "{trace}", "nodes"], ["explain"]])  # stats counts it as incomplete, silently
+def test_a_damaged_trace_warns_in_one_line_from_the_cli(traces, tmp_path, command):
+    """The real CLI process (default warning filters): the warning is one `warning: ...` line, no
+    Python `file:line: Category:` form and no source line under it; the command still succeeds."""
+    import subprocess
+    import sys
+
+    data = traces[0].read_bytes()
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(data[: len(data) * 3 // 4])
+    args = [a.replace("{trace}", str(cut)) for a in command]
+    if "{trace}" not in " ".join(command):
+        args.append(str(cut))
+    done = subprocess.run([sys.executable, "-m", "alpha_trace.cli", *args], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    lines = done.stderr.splitlines()
+    assert lines and all(line.startswith("warning: trace ") and "recover" in line for line in lines), lines
+    assert "Warning:" not in done.stderr and ".py:" not in done.stderr
