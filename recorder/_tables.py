@@ -27,7 +27,8 @@ from alpha_trace.events import (ActionExecuted, Backpropagated, Event, Iteration
 from recorder import frames
 from recorder.well_known import TABLE_PREFIX
 
-__all__ = ["TABLE_PREFIX", "TABLES", "NODE_KINDS", "TableCollector", "write_tables", "table_name", "encode_table", "decode_table"]
+__all__ = ["TABLE_PREFIX", "TABLES", "NODE_KINDS", "TableCollector", "write_tables", "table_name", "encode_table",
+           "decode_table"]
 
 TABLES: dict[str, dict[str, Any]] = {"nodes": frames.NODE_COLUMNS, "calls": frames.CALL_COLUMNS,
                                      "iterations": frames.ITERATION_COLUMNS}

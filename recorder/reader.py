@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import os
 import warnings
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any, NamedTuple
 
@@ -309,28 +309,25 @@ class TraceReader:
             return [e for e in self._events if type(e).__name__ in kinds]
         return list(self.iter_events(kinds))
 
-    def _stored_table(self, name: str) -> pd.DataFrame | None:
-        """The table the recorder wrote on close (recorder._tables), for a whole, undamaged file only."""
-        if self._layout.damage is not None:
-            return None
-        record = read_deferred(self._layout, table_name(name))
-        return decode_table(record, TABLES[name]) if record is not None else None
+    def _table(self, name: str, build: Callable[[Iterable[Event]], pd.DataFrame],
+               kinds: tuple[str, ...]) -> pd.DataFrame:
+        """The table the recorder wrote on close (recorder._tables), for a whole, undamaged file whose
+        record checks out; otherwise ``build`` over the events of ``kinds``, which gives the same frame."""
+        if self._layout.damage is None:
+            record = read_deferred(self._layout, table_name(name))
+            stored = decode_table(record, TABLES[name]) if record is not None else None
+            if stored is not None:
+                return stored
+        return build(self._only(kinds))
 
     def nodes(self) -> pd.DataFrame:
-        stored = self._stored_table("nodes")
-        if stored is not None:
-            return stored
-        return frames.nodes_frame(self._only(tuple(k.__name__ for k in NODE_KINDS)))
+        return self._table("nodes", frames.nodes_frame, tuple(k.__name__ for k in NODE_KINDS))
 
     def calls(self) -> pd.DataFrame:
-        stored = self._stored_table("calls")
-        return stored if stored is not None else frames.calls_frame(self._only(("LLMCalled",)))
+        return self._table("calls", frames.calls_frame, ("LLMCalled",))
 
     def iterations(self) -> pd.DataFrame:
-        stored = self._stored_table("iterations")
-        if stored is not None:
-            return stored
-        return frames.iterations_frame(self._only(("LLMCalled", "NodeExpanded", "IterationFinished")))
+        return self._table("iterations", frames.iterations_frame, ("LLMCalled", "NodeExpanded", "IterationFinished"))
 
     def selections(self) -> pd.DataFrame:
         return frames.selections_frame(self._only(("NodeSelected",)))
