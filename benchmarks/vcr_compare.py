@@ -151,24 +151,9 @@ class _Answers:
         return text
 
 
-class _TraceOut:
-    """The search's Output for one call path: events with a seq, screenshots by hash."""
-
-    def __init__(self, recorder: Any) -> None:
-        self.recorder, self.seq = recorder, 0
-
-    def emit(self, cls: type, **fields: Any) -> Any:
-        event = cls(seq=self.seq, iteration=0, **fields)
-        self.seq += 1
-        self.recorder.emit(event)
-        return event
-
-    def image(self, digest: str, data: bytes) -> None:
-        self.recorder.put_image(digest, data)
-
-
 def record_trace(w: Workload, base_url: str, path: str | os.PathLike[str]) -> list[str]:
     """alpha-trace's live pass: every call through ``Caller`` and the live client into a trace."""
+    from alpha_trace.recording import Recording
     from alpha_trace.search.calls import Caller
     from recorder import McapRecorder
 
@@ -176,7 +161,7 @@ def record_trace(w: Workload, base_url: str, path: str | os.PathLike[str]) -> li
     client.model = w.model
     caller = Caller(client, w.seed)
     with McapRecorder(path) as rec, client:
-        out = _TraceOut(rec)
+        out = Recording(rec, task="bench/vcr-compare", seed=w.seed)  # the search's call path: the same Output
         answers = [caller.call(out, purpose=e.purpose, node=e.node, sample=e.sample, chunk_step=e.chunk_step,
                                messages=e.messages, images=table, attempt=e.attempt).text
                    for e, table in zip(w.calls, w.tables)]

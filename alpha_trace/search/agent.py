@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 import uuid
 from dataclasses import dataclass
 from typing import Callable
@@ -11,13 +10,12 @@ from typing import Callable
 from alpha_trace import __version__
 from alpha_trace.config import RunOptions, SearchConfig
 from alpha_trace.env import Environment, TaskSpec
-from alpha_trace.events import Backpropagated, IterationFinished, NodeExpanded, NodeSelected, RunFinished, RunStarted
 from alpha_trace.llm.types import LLMClient
+from alpha_trace.recording import Recording
 from alpha_trace.search.backup import backpropagate
 from alpha_trace.search.calls import Caller, CallSkipped
 from alpha_trace.search.context import EnvPool, RunContext
 from alpha_trace.search.evaluation import judge, narrate
-from alpha_trace.search.events_out import EventLog
 from alpha_trace.search.expansion import admit, execute, propose, record_observation, reflect
 from alpha_trace.search.outcome import best_value, final_leaf, stuck_reason
 from alpha_trace.search.selection import select
@@ -47,7 +45,7 @@ class SearchResult:
 
 
 class AgentAlpha:
-    """Runs one search over one task and emits its events to a sink."""
+    """Runs one search over one task and records its events to a sink (through ``Recording``)."""
 
     def __init__(self, *, task: TaskSpec, config: SearchConfig, client: LLMClient,
                  env_factory: Callable[[], Environment], sink: EventSink, options: RunOptions | None = None,
@@ -59,15 +57,13 @@ class AgentAlpha:
         self.tree: Tree | None = None
 
     def run(self) -> SearchResult:
-        t0 = time.perf_counter()
-        log = EventLog(self.sink)
         cfg = self.config
-        log.emit(RunStarted, run_id=self.run_id, task=_task_dict(self.task), config=cfg.to_dict(),
-                 options=self.options.to_dict(), seed=cfg.seed, versions=self.versions)
+        rec = Recording.builtin_search(self.sink, run_id=self.run_id, task=_task_dict(self.task), config=cfg.to_dict(),
+                                       options=self.options.to_dict(), seed=cfg.seed, versions=self.versions)
         # No environment yet: a reset that fails must end the run as an error like any other failure.
         caller = Caller(self.client, cfg.seed, max_failures=self.options.max_call_failures)
         ctx = RunContext(task=self.task, config=cfg, caller=caller,
-                         envs=EnvPool(self.env_factory, 0, self.task, cfg.seed), log=log, workers=self.options.workers)
+                         envs=EnvPool(self.env_factory, 0, self.task, cfg.seed), rec=rec, workers=self.options.workers)
         self.tree = ctx.tree
         stop, error, abandoned = "budget", None, 0
         try:
@@ -75,10 +71,10 @@ class AgentAlpha:
             root = ctx.tree.root
             obs = ctx.envs.first_observation
             assert obs is not None
-            root.screenshot = record_observation(ctx, log, root.id, (), obs)
+            root.screenshot = record_observation(ctx, rec, root.id, (), obs)
             root.a11y = obs.a11y_tree
-            for iteration in range(1, cfg.iterations + 1):
-                log.iteration = iteration
+            for _ in range(cfg.iterations):
+                rec.begin_iteration()
                 stop_now, was_abandoned = self._iterate(ctx)
                 abandoned += was_abandoned
                 self._finish_iteration(ctx)
@@ -102,20 +98,15 @@ class AgentAlpha:
             ctx.caller.interrupt()  # no new call starts; calls under way are not waited for
         finally:
             ctx.close(wait=stop != "interrupted")
-        wall = time.perf_counter() - t0
-        totals = ctx.caller.totals
-        final = ctx.tree.path(leaf.id)
-        result = SearchResult(
-            outcome=outcome, stop_reason=stop, score=score, final_path=tuple(n.id for n in final),
-            final_actions=leaf.prefix, iterations=log.iteration, nodes=len(ctx.tree), llm_calls=totals.calls,
-            tokens=totals.prompt_tokens + totals.completion_tokens, wall_s=wall, abandoned=abandoned, error=error,
+        finished = rec.run_finished(outcome, stop_reason=stop, score=score, final_path=ctx.tree.path_ids(leaf.id),
+                                    final_actions=leaf.prefix, error=error, nodes=len(ctx.tree), abandoned=abandoned)
+        totals = rec.totals
+        return SearchResult(
+            outcome=outcome, stop_reason=stop, score=score, final_path=finished.final_path,
+            final_actions=leaf.prefix, iterations=rec.iteration, nodes=len(ctx.tree), llm_calls=totals.calls,
+            tokens=totals.prompt_tokens + totals.completion_tokens, wall_s=finished.totals["wall_s"],
+            abandoned=abandoned, error=error,
         )
-        log.emit(RunFinished, outcome=outcome, stop_reason=stop, score=score, final_path=result.final_path,
-                 final_actions=result.final_actions, error=error,
-                 totals=totals.run_totals(nodes=len(ctx.tree), iterations=log.iteration, abandoned=abandoned,
-                                          wall_s=wall))
-        self.sink.flush()
-        return result
 
     # ---- one iteration ---------------------------------------------------------------
     def _iterate(self, ctx: RunContext) -> tuple[str | None, int]:
@@ -125,7 +116,7 @@ class AgentAlpha:
         Returns (stop reason or None, number of abandoned expansions)."""
         cfg = ctx.config
         sel = select(ctx.tree, cfg.c, cfg.backup, cfg.max_depth)
-        ctx.log.emit(NodeSelected, path=sel.path, steps=sel.steps, leaf=sel.leaf or "")
+        ctx.rec.selected(sel.path, sel.steps, sel.leaf)
         if sel.leaf is None:
             return stuck_reason(ctx.tree, cfg.max_depth), 0
         leaf = ctx.tree[sel.leaf]
@@ -170,8 +161,8 @@ class AgentAlpha:
         for (_slot, child), v in zip(children, scores):
             child.value, child.q, child.n, child.vmax = v, v, 1, v
         v_new, updates = backpropagate(ctx.tree, leaf.id, list(scores), cfg.backup)
-        ctx.log.emit(Backpropagated, node=leaf.id, value=v_new, updates=updates)
-        self.sink.flush()  # an iteration may hold many expansions: keep each one durable
+        ctx.rec.backed_up(leaf.id, v_new, updates)
+        ctx.rec.flush()  # an iteration may hold many expansions: keep each one durable
         return [ch for _s, ch in children]
 
     def _abandon(self, ctx: RunContext, leaf: Node, skipped: CallSkipped) -> None:
@@ -180,14 +171,12 @@ class AgentAlpha:
         leaf.children.clear()
         leaf.expanded = False
         leaf.abandoned = True
-        ctx.log.emit(NodeExpanded, node=leaf.id, candidates=(), abandoned=True,
-                     reason=skipped.reason)
+        ctx.rec.abandoned(leaf.id, skipped.reason)
 
     def _finish_iteration(self, ctx: RunContext) -> None:
         leaf = final_leaf(ctx.tree, ctx.config.accept)
-        ctx.log.emit(IterationFinished, tree_size=len(ctx.tree), best_value=best_value(ctx.tree),
-                     best_path=ctx.tree.path_ids(leaf.id))
-        self.sink.flush()
+        ctx.rec.end_iteration(tree_size=len(ctx.tree), best_value=best_value(ctx.tree),
+                              best_path=ctx.tree.path_ids(leaf.id))
 
     def _evaluate(self, ctx: RunContext, leaf: Node) -> float:
         """The task's evaluator, once, on the final path (restored first)."""

@@ -15,10 +15,7 @@ from __future__ import annotations
 import threading
 from typing import Any, Mapping, Protocol
 
-from alpha_trace.derived import stored_images
 from alpha_trace.errors import LLMError
-from alpha_trace.events import LLMCalled
-from alpha_trace.facts import CallTotals, called_fields
 from alpha_trace.llm.keys import derive_seed
 from alpha_trace.llm.types import LLMClient, LLMRequest, LLMResponse
 
@@ -39,9 +36,9 @@ SAMPLING: dict[str, dict[str, Any]] = {
 
 
 class Output(Protocol):
-    def emit(self, cls: type, **fields: Any) -> Any: ...
+    """Where a call is recorded: the run's ``Recording`` or one ``Slot`` of a parallel step."""
 
-    def image(self, digest: str, data: bytes) -> None: ...
+    def called(self, request: LLMRequest, response: LLMResponse) -> dict[str, Any]: ...
 
 
 class CallSkipped(Exception):
@@ -96,7 +93,8 @@ class ModelRejected(LLMError):
 
 
 class Caller:
-    """Builds requests with content-derived seeds and records every answer, and every failure.
+    """Builds requests with content-derived seeds and records every answer, and every failure
+    (``Output.called``: the event, its images and the run's totals).
 
     A failed call (an answer with ``error``) is recorded, then raised as ``CallFailed``; once
     ``max_failures`` calls in a row have failed, or one was refused (``REJECTED``), ``check`` (the
@@ -110,7 +108,6 @@ class Caller:
         self.client = client
         self.run_seed = run_seed
         self.max_failures = max_failures  # None: failed calls never end the run
-        self.totals = CallTotals()
         self.failures_in_row = 0
         self._last_error = ""
         self._rejected: str | None = None
@@ -156,15 +153,10 @@ class Caller:
             model=self.client.model, messages=messages, params={**SAMPLING[purpose], "seed": seed},
             purpose=purpose, sample=sample, node=node, chunk_step=chunk_step, attempt=attempt, images=images,
         )
-        for digest, data in stored_images(images).items():  # derived images are stored as recipes only
-            out.image(digest, data)
         response = self.client.complete(request)
         # the key is kept on the request: hashed once, by whichever asked first (or known to a replay)
-        called = called_fields(request, response)
-        key = called["key"]
-        out.emit(LLMCalled, **called)
+        key = out.called(request, response)["key"]  # derived images are stored as recipes only
         with self._lock:
-            self.totals.add(called)
             failed = response.error is not None
             self.failures_in_row = self.failures_in_row + 1 if failed else 0
             if failed:

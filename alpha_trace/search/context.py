@@ -1,4 +1,4 @@
-"""What every phase of one run shares: the tree, the caller, environments, images and the event log."""
+"""What every phase of one run shares: the tree, the caller, environments, images and the recording."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from typing import Callable, Iterator, TypeVar
 from alpha_trace.config import SearchConfig
 from alpha_trace.env import Environment, Observation, TaskSpec, sha256_hex
 from alpha_trace.search.calls import Caller
-from alpha_trace.search.events_out import EventLog, SlotBuffer
+from alpha_trace.recording import Recording, Slot
 from alpha_trace.tree import Tree
 
 __all__ = ["RunContext", "EnvPool"]
@@ -54,7 +54,7 @@ class RunContext:
     config: SearchConfig
     caller: Caller
     envs: EnvPool
-    log: EventLog
+    rec: Recording
     workers: int
     tree: Tree = field(default_factory=Tree)
     images: dict[str, bytes] = field(default_factory=dict)
@@ -83,24 +83,22 @@ class RunContext:
         """A remembered screenshot as (sha256, bytes), as the prompts take it."""
         return digest, self.images[digest]
 
-    def parallel(self, fn: Callable[[int, SlotBuffer], T], slots: list[int]) -> list[tuple[T | BaseException, SlotBuffer]]:
-        """Run fn for each slot (in the pool when workers > 1); results and buffers in slot order.
-        An exception is returned in place of the result so every slot's events still merge."""
-        buffers = [SlotBuffer() for _ in slots]
+    def parallel(self, fn: Callable[[int, Slot], T], slots: list[int]) -> list[T | BaseException]:
+        """Run fn for each slot (in the pool when workers > 1), each recording into its own ``Slot``,
+        recorded in slot order once all are done; results in slot order. An exception is returned in
+        place of the result so every slot's events are still recorded."""
+        with self.rec.slots(len(slots)) as buffers:
+            def guarded(i: int) -> T | BaseException:
+                try:
+                    return fn(slots[i], buffers[i])
+                except Exception as exc:  # returned, then re-raised or handled by the phase
+                    return exc
 
-        def guarded(i: int) -> T | BaseException:
-            try:
-                return fn(slots[i], buffers[i])
-            except Exception as exc:  # returned, then re-raised or handled by the phase
-                return exc
-
-        if self.workers <= 1 or len(slots) <= 1:
-            results = [guarded(i) for i in range(len(slots))]
-        else:
+            if self.workers <= 1 or len(slots) <= 1:
+                return [guarded(i) for i in range(len(slots))]
             if self._pool is None:
                 self._pool = ThreadPoolExecutor(max_workers=self.workers, thread_name_prefix="alpha-slot")
-            results = list(self._pool.map(guarded, range(len(slots))))
-        return list(zip(results, buffers))
+            return list(self._pool.map(guarded, range(len(slots))))
 
     def close(self, *, wait: bool = True) -> None:
         """End the pool and the environments; ``wait=False`` (Ctrl-C) leaves calls under way to finish alone."""

@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import re
 
-from alpha_trace.events import NodeEvaluated
 from alpha_trace.derived import DerivedImage, mark_recipe, zoom_recipe
 from alpha_trace.marks import last_point
-from alpha_trace.search.calls import CallSkipped, Output
+from alpha_trace.recording import Recording, Slot
+from alpha_trace.search.calls import CallSkipped
 from alpha_trace.search.context import RunContext
-from alpha_trace.search.events_out import SlotBuffer
 from alpha_trace.search.expansion import _first_failure
 from alpha_trace.search.judging import parse_scores
 from alpha_trace.search.messages import history_text, independent_prompt, judge_prompt, narrate_prompt
@@ -33,7 +32,7 @@ def narrate(ctx: RunContext, leaf: Node, children: list[tuple[int, Node]]) -> Ca
     recipes (alpha_trace.derived): nothing is drawn unless a live model is sent the pixels."""
     before = ctx.shot(leaf.screenshot)
 
-    def one(index: int, buf: SlotBuffer) -> None:
+    def one(index: int, buf: Slot) -> None:
         slot, child = children[index]
         after = ctx.shot(child.screenshot)
         point = last_point(child.actions)
@@ -45,12 +44,10 @@ def narrate(ctx: RunContext, leaf: Node, children: list[tuple[int, Node]]) -> Ca
                                messages=messages, images=images)
         child.facts = parse_facts(resp.text)
 
-    results = ctx.parallel(one, list(range(len(children))))
-    ctx.log.merge([buf for _r, buf in results])
-    return _first_failure(results)
+    return _first_failure(ctx.parallel(one, list(range(len(children)))))
 
 
-def _scored(ctx: RunContext, out: Output, leaf: Node, sample: int, prompt, count: int) -> tuple[list[float], bool]:
+def _scored(ctx: RunContext, out: Recording | Slot, leaf: Node, sample: int, prompt, count: int) -> tuple[list[float], bool]:
     """One judge call with one retry on an unusable answer; 0.0 with the error flag after that."""
     messages, images = prompt
     for attempt in (0, 1):
@@ -71,10 +68,10 @@ def judge(ctx: RunContext, leaf: Node, children: list[tuple[int, Node]]) -> Call
     if kind == "comparative":
         prompt = judge_prompt(ctx.task.instruction, history, leaf, parent_png,
                               [(ch, ctx.shot(ch.screenshot)) for _s, ch in children])
-        scores, error = _scored(ctx, ctx.log, leaf, 0, prompt, len(children))
+        scores, error = _scored(ctx, ctx.rec, leaf, 0, prompt, len(children))
         errors = [error] * len(children)
     else:
-        def one(index: int, buf: SlotBuffer) -> tuple[float, bool]:
+        def one(index: int, buf: Slot) -> tuple[float, bool]:
             slot, child = children[index]
             prompt = independent_prompt(ctx.task.instruction, history, leaf, parent_png, child,
                                         ctx.shot(child.screenshot))
@@ -82,12 +79,10 @@ def judge(ctx: RunContext, leaf: Node, children: list[tuple[int, Node]]) -> Call
             return values[0], err
 
         results = ctx.parallel(one, list(range(len(children))))
-        ctx.log.merge([buf for _r, buf in results])
         failure = _first_failure(results)
         if failure is not None:
             return failure
-        scores = [r[0] for r, _b in results]  # type: ignore[index]
-        errors = [r[1] for r, _b in results]  # type: ignore[index]
-    ctx.log.emit(NodeEvaluated, node=leaf.id, judge=kind, children=tuple(ch.id for _s, ch in children),
-                 scores=tuple(scores), reasons=tuple(ch.facts for _s, ch in children), errors=tuple(errors))
+        scores = [r[0] for r in results]  # type: ignore[index]
+        errors = [r[1] for r in results]  # type: ignore[index]
+    ctx.rec.evaluated(leaf.id, kind, [ch.id for _s, ch in children], scores, [ch.facts for _s, ch in children], errors)
     return scores, errors

@@ -8,12 +8,11 @@ from dataclasses import dataclass
 
 from alpha_trace.actions import normalise, same_function, split_actions, try_parse_action
 from alpha_trace.env import Observation
-from alpha_trace.events import ActionExecuted, Candidate, NodeExpanded, ObservationCaptured, ReflectionMade
-from alpha_trace.facts import observation_fields
+from alpha_trace.events import Candidate
 from alpha_trace.prompting import render
-from alpha_trace.search.calls import CallSkipped, Output
+from alpha_trace.recording import Recording, Slot
+from alpha_trace.search.calls import CallSkipped
 from alpha_trace.search.context import RunContext
-from alpha_trace.search.events_out import SlotBuffer
 from alpha_trace.search.messages import Prompt, Shot, history_text, plan_prompt, ground_prompt, reflect_prompt
 from alpha_trace.tree import Node
 
@@ -39,12 +38,11 @@ class Guidance:
     alerts_text: str = ""
 
 
-def record_observation(ctx: RunContext, out: Output, node_id: str, prefix: tuple[str, ...], obs: Observation) -> str:
+def record_observation(ctx: RunContext, out: Recording | Slot, node_id: str, prefix: tuple[str, ...],
+                       obs: Observation) -> str:
     digest = ctx.digest_of(obs.screenshot, obs.screenshot_sha256)
     ctx.remember(digest, obs.screenshot)
-    out.image(digest, obs.screenshot)
-    out.emit(ObservationCaptured, **observation_fields(node_id, prefix, digest, obs))
-    return digest
+    return out.observed(node_id, prefix, obs, digest=digest)
 
 
 def _weaker_branches(ctx: RunContext, path: list[Node]) -> str:
@@ -79,10 +77,10 @@ def reflect(ctx: RunContext, leaf: Node) -> Guidance:
     )
     messages, images = reflect_prompt(ctx.task.instruction, path_text, _weaker_branches(ctx, path), leaf.a11y,
                                       ctx.shot(leaf.screenshot))
-    resp = ctx.caller.call(ctx.log, purpose="reflect", node=leaf.id, sample=0, chunk_step=0,
+    resp = ctx.caller.call(ctx.rec, purpose="reflect", node=leaf.id, sample=0, chunk_step=0,
                            messages=messages, images=images)
     case, text = _parse_reflection(resp.text)
-    ctx.log.emit(ReflectionMade, node=leaf.id, case=case, text=text, alerts=tuple(alerts))
+    ctx.rec.reflected(leaf.id, case, text, alerts)
     return Guidance(reflection=f"Case: {case}\n{text}" if text else "", alerts_text=alert_text)
 
 
@@ -123,7 +121,7 @@ def _plan_prompt(ctx: RunContext, leaf: Node, guidance: Guidance, obs_a11y: str,
     return plan_prompt(ctx.task.instruction, history, guidance.reflection, guidance.alerts_text, obs_a11y, obs_png)
 
 
-def _plan_and_ground(ctx: RunContext, out: Output, leaf: Node, guidance: Guidance, sample: int, step: int,
+def _plan_and_ground(ctx: RunContext, out: Slot, leaf: Node, guidance: Guidance, sample: int, step: int,
                      obs_a11y: str, obs_png: Shot, pending: tuple[str, ...],
                      prompt: Prompt | None = None) -> tuple[str, str]:
     """One plan call and its ground call; ``prompt`` is the plan prompt when the caller built it already."""
@@ -141,20 +139,19 @@ def propose(ctx: RunContext, leaf: Node, guidance: Guidance) -> list[Proposal] |
     png = ctx.shot(leaf.screenshot)
     prompt = _plan_prompt(ctx, leaf, guidance, leaf.a11y, png, ())  # the K samples are asked the same question
 
-    def one(slot: int, buf: SlotBuffer) -> Proposal:
+    def one(slot: int, buf: Slot) -> Proposal:
         plan, action = _plan_and_ground(ctx, buf, leaf, guidance, slot, 0, leaf.a11y, png, (), prompt)
         return Proposal(slot=slot, plan=plan, action=action)
 
     results = ctx.parallel(one, list(range(ctx.config.expansion)))
-    ctx.log.merge([buf for _r, buf in results])
-    return _first_failure(results) or [r for r, _b in results]  # type: ignore[misc]
+    return _first_failure(results) or results  # type: ignore[return-value]
 
 
 def _first_failure(results: list) -> CallSkipped | None:
-    for result, _buf in results:
+    for result in results:
         if isinstance(result, CallSkipped):
             return result
-    for result, _buf in results:
+    for result in results:
         if isinstance(result, BaseException):
             raise result
     return None
@@ -168,7 +165,7 @@ def admit(ctx: RunContext, leaf: Node, proposals: list[Proposal]) -> list[tuple[
         dup = next((q for q, _n in admitted if same_function(p.action, q.action, ctx.config.dedup_px)), None)
         child = None
         if dup is None:
-            node = ctx.tree.add_child(leaf.id, (p.action,), normalise(p.action), ctx.log.iteration)
+            node = ctx.tree.add_child(leaf.id, (p.action,), normalise(p.action), ctx.rec.iteration)
             admitted.append((p, node))
             child = node.id
         if child is not None:
@@ -176,7 +173,7 @@ def admit(ctx: RunContext, leaf: Node, proposals: list[Proposal]) -> list[tuple[
         records.append(Candidate(slot=p.slot, action=p.action, key=normalise(p.action), plan=p.plan,
                                  duplicate_of=dup.slot if dup else None, child=child))
     leaf.expanded = True
-    ctx.log.emit(NodeExpanded, node=leaf.id, candidates=tuple(records))
+    ctx.rec.expanded(leaf.id, records)
     return admitted
 
 
@@ -184,7 +181,7 @@ def execute(ctx: RunContext, leaf: Node, admitted: list[tuple[Proposal, Node]], 
     """Each admitted candidate runs its chunk in its own environment instance, in parallel."""
     chunk = ctx.config.chunk
 
-    def one(index: int, buf: SlotBuffer) -> None:
+    def one(index: int, buf: Slot) -> None:
         proposal, child = admitted[index]
         with ctx.envs.lease() as env:
             obs = env.restore(leaf.prefix)
@@ -202,9 +199,9 @@ def execute(ctx: RunContext, leaf: Node, admitted: list[tuple[Proposal, Node]], 
                 obs = result.observation
                 after = record_observation(ctx, buf, child.id, leaf.prefix + tuple(actions), obs)
                 parsed = try_parse_action(action)
-                buf.emit(ActionExecuted, node=child.id, step=step, action=action, valid=parsed is not None,
-                         obs_before=before, obs_after=after, reward=float(result.reward), done=bool(result.done),
-                         info=_jsonable(dict(result.info)), duration_s=duration)
+                buf.executed(child.id, step, action, valid=parsed is not None, obs_before=before, obs_after=after,
+                             reward=float(result.reward), done=bool(result.done), info=_jsonable(dict(result.info)),
+                             duration_s=duration)
                 before = after
                 if parsed is not None and parsed.terminal:
                     break
@@ -215,9 +212,7 @@ def execute(ctx: RunContext, leaf: Node, admitted: list[tuple[Proposal, Node]], 
         last = try_parse_action(actions[-1])
         child.terminal = last is not None and last.terminal
 
-    results = ctx.parallel(one, list(range(len(admitted))))
-    ctx.log.merge([buf for _r, buf in results])
-    return _first_failure(results)
+    return _first_failure(ctx.parallel(one, list(range(len(admitted)))))
 
 
 def _jsonable(value: object) -> object:

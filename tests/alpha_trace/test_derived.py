@@ -12,14 +12,16 @@ from alpha_trace.derived import (DerivedImage, ImageTable, derive, derived_part,
                                  resolve, stored_images, zoom_recipe)
 from alpha_trace.env import sha256_hex
 from alpha_trace.errors import DerivedImageError
+from alpha_trace.events import LLMCalled
 from alpha_trace.llm import keys
 from alpha_trace.llm.openai_client import OpenAIClient, to_chat_messages
 from alpha_trace.llm.scripted import ScriptedModel
 from alpha_trace.llm.types import LLMRequest
 from alpha_trace.marks import MARKS_VERSION, mark_actions, zoom_crop
+from alpha_trace.recording import Recording
 from alpha_trace.search.calls import Caller
-from alpha_trace.search.events_out import SlotBuffer
 from alpha_trace.search.messages import narrate_prompt
+from alpha_trace.sink import ListSink
 from tests.chat_server import ChatServer
 
 ACTIONS = ("click(40, 30)", "write('hello')", "dragTo(90, 70)")
@@ -76,16 +78,16 @@ def test_the_caller_keys_a_request_once_without_drawing_and_stores_only_sources(
     original = keys.canonical_request
     monkeypatch.setattr(keys, "canonical_request", lambda r: built.append(r.purpose) or original(r))
     messages, table = _narration()
-    out = SlotBuffer()
+    sink = ListSink()
     caller = Caller(ScriptedModel(), run_seed=3)  # the scripted model seeds itself from the call key too
-    caller.call(out, purpose="narrate", node="1", sample=0, chunk_step=0, messages=messages, images=table)
+    with Recording(sink, task="t").slots(1) as [out]:
+        caller.call(out, purpose="narrate", node="1", sample=0, chunk_step=0, messages=messages, images=table)
     assert built == ["narrate"]
     assert table._drawn == {}
-    images = {a: b for tag, a, b in out.items if tag == "image"}
-    [(_, _, called)] = [i for i in out.items if i[0] == "event"]
-    assert images == {BEFORE_SHA: BEFORE, AFTER_SHA: AFTER}
-    assert called["key"] == keys.call_key(LLMRequest(model=ScriptedModel().model, messages=messages,
-                                                     params=called["params"], purpose="narrate"))
+    [called] = sink.of(LLMCalled)
+    assert sink.images == {BEFORE_SHA: BEFORE, AFTER_SHA: AFTER}
+    assert called.key == keys.call_key(LLMRequest(model=ScriptedModel().model, messages=messages,
+                                                     params=called.params, purpose="narrate"))
 
 
 def test_the_live_client_sends_the_drawn_pixels(monkeypatch):
