@@ -24,7 +24,7 @@ _MODULES = {
     "alpha_trace.llm.openai_client": ("OpenAIClient",),
     "alpha_trace.llm.factory": ("client_from_spec",),
     # your own agent, recorded into any sink (recorder.record writes the file)
-    "alpha_trace.recording": ("Recording", "UnknownNodeError"),
+    "alpha_trace.recording": ("Recording", "UnknownNodeError", "Slot"),
     "alpha_trace.llm.chat": ("ChatClient", "ChatCallFailed", "ChatCallSkipped"),
     # the protocols and their values
     "alpha_trace.env": ("TaskSpec", "Observation", "StepResult", "Environment"),
@@ -33,7 +33,7 @@ _MODULES = {
     # the events
     "alpha_trace.events": ("Event", "RunStarted", "ObservationCaptured", "NodeSelected", "LLMCalled", "NodeExpanded",
                            "ActionExecuted", "NodeEvaluated", "ReflectionMade", "Backpropagated", "IterationFinished",
-                           "RunFinished"),
+                           "RunFinished", "Candidate", "CandidateStat", "SelectionStep", "NodeUpdate"),
     # errors
     "alpha_trace.errors": ("AlphaTraceError", "UsageError", "ConfigError", "LLMError"),
 }

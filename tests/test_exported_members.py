@@ -15,6 +15,8 @@ EXPORTED = {
         "environment_factory", "ScriptedModel", "OpenAIClient", "client_from_spec",
         # your own agent, recorded into any sink (recorder.record writes the file)
         "Recording", "ChatClient", "ChatCallFailed", "ChatCallSkipped", "UnknownNodeError",
+        # a tree search of your own: a parallel branch, and the records inside the events
+        "Slot", "Candidate", "CandidateStat", "SelectionStep", "NodeUpdate",
         # the protocols and their values
         "TaskSpec", "Observation", "StepResult", "Environment", "LLMClient", "LLMRequest", "LLMResponse",
         "EventSink", "ListSink",
@@ -37,6 +39,16 @@ EXPORTED = {
         "replay_trace", "ReplayResult", "check_trace", "check_traces", "CheckResult", "diff_traces", "TraceDiff",
         "Divergence", "first_divergence", "resume_trace", "rerecord", "OnMiss", "EnvMode", "CoverageReport",
         "ReplayError", "CacheMiss", "EnvironmentMiss", "NotReplayableError",
+    ],
+    "replay.sweep": [
+        "SweepOptions", "sweep", "run_sweep", "replay_jobs", "live_jobs", "SweepResult", "SweepInterrupted",
+        "grid_cells", "cell_of", "Cell", "Executor", "LocalExecutor", "RayExecutor",
+        "COLUMNS", "results_frame", "ResultStore", "cell_table", "domain_table", "delta_table",
+        "GridError", "TraceSourceError", "SweepBusyError",
+    ],
+    "recorder.importers": [
+        "import_osworld", "import_task", "ImportedTrace", "OSWorldImportError", "NotAResultsTreeError",
+        "ResultsNotFoundError",
     ],
     "viz": [
         "export_rrd", "log_trace", "RerunSink", "open_live_sink", "explain", "explain_events", "format_explanation",

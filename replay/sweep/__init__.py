@@ -12,19 +12,15 @@ from replay.sweep.summaries import (ALL, CELL_COLUMNS, base_cell, cell_table, de
                                     format_summary, summary_dict)
 from replay.sweep.sweeper import SweepInterrupted, SweepResult, live_jobs, replay_jobs, run_sweep, task_ids
 
+# What a user imports. Every name above can be imported from ``replay.sweep`` (the command line, the
+# benchmarks and the tests use the others), but only these are the public surface.
 __all__ = [
     # running a sweep
-    "SweepOptions", "sweep", "describe_sweep", "sweep_dict", "run_sweep", "replay_jobs", "live_jobs", "task_ids",
-    "SweepResult", "SweepInterrupted", "SweepJob", "run_job", "agent_digest", "TreeFacts", "REPLAY", "LIVE",
-    # grids
-    "Cell", "GridError", "RECORDED", "cell_of", "grid_cells", "named_cell", "parse_grid", "parse_seeds",
-    # executors
-    "Executor", "LocalExecutor", "RayExecutor", "EXECUTORS", "make_executor",
-    # results
-    "COLUMNS", "WALL_COLUMNS", "ResultStore", "SweepBusyError", "results_frame", "plain",
-    "ProgressBar", "format_seconds",
-    # sources
-    "TraceSourceError", "expand_traces", "filesystem", "is_url", "local_trace",
-    # summaries
-    "ALL", "CELL_COLUMNS", "base_cell", "cell_table", "delta_table", "domain_table", "format_summary", "summary_dict",
+    "SweepOptions", "sweep", "run_sweep", "replay_jobs", "live_jobs", "SweepResult", "SweepInterrupted",
+    # grids and executors
+    "grid_cells", "cell_of", "Cell", "Executor", "LocalExecutor", "RayExecutor",
+    # results and summaries
+    "COLUMNS", "results_frame", "ResultStore", "cell_table", "domain_table", "delta_table",
+    # errors
+    "GridError", "TraceSourceError", "SweepBusyError",
 ]
