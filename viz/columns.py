@@ -5,7 +5,9 @@ each entity its rows at the end, a live run sends each snapshot at once. Rows go
 documented API only: one ``send_columns`` of ``Archetype.columns(...).partition(lengths)`` for an
 entity with many rows (an export's snapshot per iteration), one ``log`` of the archetype for an
 entity with one (a live snapshot). Values reach the SDK as numpy arrays and lists, never as Arrow
-slices.
+slices. Strings go as lists or object arrays, never as numpy's fixed-width unicode: pyarrow splits a
+large unicode array into a ChunkedArray (past 2**24 bytes), which Rerun's string pairs (``GraphEdges``)
+refuse, and the column is then lost.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from typing import Any
 import numpy as np
 import rerun as rr
 
-__all__ = ["Rows", "TIMELINE_NAMES"]
+__all__ = ["Rows", "TIMELINE_NAMES", "string_pairs"]
 
 TIMELINE_NAMES = ("iteration", "seq")
 
@@ -101,11 +103,21 @@ def _repeat(value: Any, n: int) -> Any:
     return [value] * n
 
 
-_DTYPES = {"positions": (np.float32, 2), "radii": (np.float32, 0), "colors": (np.uint32, 0), "edges": (str, 2)}
+_DTYPES = {"positions": (np.float32, 2), "radii": (np.float32, 0), "colors": (np.uint32, 0)}
+
+
+def string_pairs(pairs: Sequence[Sequence[str]]) -> np.ndarray:
+    """(first, second) string pairs as an (n, 2) object array (edges): never numpy unicode, see above."""
+    out = np.empty((len(pairs), 2), dtype=object)
+    if len(pairs):
+        out[:] = pairs
+    return out
 
 
 def _column(field: str, chunks: list[Sequence[Any]]) -> Any:
     """The rows' values concatenated, as numpy arrays where Rerun converts those fastest."""
+    if field == "edges":
+        return string_pairs([pair for chunk in chunks for pair in chunk])
     dtype = _DTYPES.get(field)
     if dtype is None:
         return [v for chunk in chunks for v in chunk]

@@ -22,10 +22,11 @@ from viz.state import ROOT, TreeState
 from viz.trajectory import log_trajectory
 from viz.treeview import GraphRows, Labels, Positions, tree_rows
 
-__all__ = ["TraceLogger", "ImageSource", "TREE_EVERY"]
+__all__ = ["TraceLogger", "ImageSource", "TREE_EVERY", "TREE_GROWTH"]
 
 ImageSource = Callable[[str], "tuple[bytes, str] | None"]  # hash -> (encoded bytes, media type)
 TREE_EVERY = ("iteration", "expansion")
+TREE_GROWTH = 32  # batch: an iteration's tree snapshot is kept once the tree grew by 1/32 since the last one
 
 
 class TraceLogger:
@@ -40,7 +41,11 @@ class TraceLogger:
             ``finish`` (an export); otherwise send each piece at once (live). Screenshots, their
             overlays and the documents are logged as they come either way. With ``batch`` and no
             ``positions``, the tree is placed where the final tree puts its nodes.
-        tree_every: log a tree snapshot after every iteration, or after every expansion as well.
+        tree_every: log a tree snapshot after every iteration, or after every expansion as well. With
+            ``batch``, an iteration's snapshot is left out while the tree has grown by less than
+            1/``TREE_GROWTH`` of its size at the last snapshot (at least one node), so that the
+            snapshots together hold at most ``TREE_GROWTH + 2`` times the final tree's nodes; the
+            first (the root) and the last (the whole tree, at the run's end) are always logged.
         focus: the node the recording opens on (index 0 of the ``node`` timeline); None: where the
             run ended (the final path's end).
 
@@ -68,6 +73,7 @@ class TraceLogger:
         self._series: dict[str, tuple[list[int], list[int], list[float]]] = {}
         self._lines: tuple[list[int], list[int], list[str], list[str]] = ([], [], [], [])
         self._graph = GraphRows()
+        self._snapshot_nodes = 0  # nodes in the last tree snapshot
         self._labels = Labels()
         self.explanation: Explanation | None = None  # the findings, once the run has finished
         self._finished = False
@@ -161,7 +167,7 @@ class TraceLogger:
     def _expanded(self, e: NodeExpanded) -> None:
         if e.abandoned:
             self._expansion_ended(e.node)
-            if self._every == "expansion":
+            if self._every == "expansion" and self._grown():
                 self._tree()
 
     def _backed_up(self, e: Backpropagated) -> None:
@@ -170,13 +176,14 @@ class TraceLogger:
             self._scalar(f"{METRICS}/root_q", e, root.q_after)
         self._dirty.update((u.node, None) for u in e.updates)
         self._expansion_ended(e.node)
-        if self._every == "expansion":
+        if self._every == "expansion" and self._grown():
             self._tree()
 
     def _iteration(self, e: IterationFinished) -> None:
         self._scalar(f"{METRICS}/best_value", e, e.best_value)
         self._scalar(f"{METRICS}/tree_size", e, e.tree_size)
-        self._tree()
+        if self._grown():
+            self._tree()
         self._send_panels()
 
     def _run_finished(self, e: RunFinished) -> None:
@@ -240,9 +247,19 @@ class TraceLogger:
         rows.marks = [r for r in rows.marks if r[0] == 0]
         rows.send(self.rec)
 
+    def _grown(self) -> bool:
+        """Whether this tree snapshot is logged: always live; in a batch, once the tree grew by
+        1/TREE_GROWTH since the last one (an export of thousands of iterations would otherwise log
+        iterations × nodes)."""
+        if not self._batch:
+            return True
+        last = self._snapshot_nodes
+        return len(self.state.nodes) - last >= max(1.0, last / TREE_GROWTH)
+
     def _tree(self, findings: tuple = ()) -> None:
         diverged = self.divergence.node if self.divergence is not None else None
         self._graph.add(self._now, tree_rows(self.state, self._labels, findings, diverged))
+        self._snapshot_nodes = len(self.state.nodes)
         self.counts["tree_snapshots"] += 1
         self._send_tree()
 

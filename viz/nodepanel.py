@@ -35,7 +35,7 @@ ImageSource = Callable[[str], "tuple[bytes, str] | None"]
 
 def node_indexes(state: TreeState) -> dict[str, int]:
     """node id -> its index on the ``node`` timeline: the root 1, then in the order the tree made them."""
-    return {node_id: i + 1 for i, node_id in enumerate(state.nodes)}
+    return state.indexes()
 
 
 @dataclass(slots=True)

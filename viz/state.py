@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from itertools import islice
 
 from alpha_trace.events import (ActionExecuted, Event, LLMCalled, NodeEvaluated, NodeExpanded, NodeSelected,
                                 ObservationCaptured, ReflectionMade, RunFinished, RunStarted)
@@ -61,6 +62,7 @@ class TreeState:
         self.alerts: dict[str, tuple[str, ...]] = {}  # node -> alerts raised when reflecting on it
         self.iteration = 0
         self.seq = -1
+        self._index: dict[str, int] = {}
 
     # ---- queries ------------------------------------------------------------------------
     @property
@@ -84,6 +86,16 @@ class TreeState:
             node = self.nodes[f.final_path[-1]]
             return node.id if node.terminal else None
         return None
+
+    def indexes(self) -> dict[str, int]:
+        """node id -> its index on the viewer's ``node`` timeline: the root 1, then in the order the tree
+        made them. Kept as the tree grows (nodes are only ever added, at the end), so asking after
+        every expansion costs the new nodes, not the tree; the caller must not change it."""
+        index, new = self._index, len(self.nodes) - len(self._index)
+        if new > 0:
+            for node_id in reversed(list(islice(reversed(self.nodes), new))):
+                index[node_id] = len(index) + 1
+        return index
 
     def parents(self) -> dict[str, str | None]:
         return {n.id: n.parent for n in self.nodes.values()}
