@@ -17,6 +17,7 @@ from recorder.recording import record
 from recorder.recovery import RecoveryReport, recover
 from recorder.redaction import MIN_SECRET_LENGTH, REDACTED, SECRET_SUFFIXES, Redactor
 from recorder.schemas import compressed_image_schema, event_schema, event_schema_bytes, schema_name
+from recorder.stored import StoredImage
 from recorder.stats import MEAN_COLUMNS, RUN_COLUMNS, STATS_COLUMNS, runs_frame, stats_dict, stats_frame, trace_paths
 from recorder.well_known import (FOXGLOVE_IMAGE_SCHEMA, FOXGLOVE_IMAGE_TOPIC, MESSAGE_ENCODING, PNG, PROFILE,
                                  RUN_METADATA, TABLE_PREFIX, SCHEMA_ENCODING, SCHEMA_PREFIX, SCHEMA_VERSION,

@@ -10,6 +10,7 @@ from mcap.writer import LIBRARY_IDENTIFIER, CompressionType, Writer
 
 import alpha_trace
 from alpha_trace.outputs import writable_file
+from recorder._attachments import AttachmentAppender
 from recorder.schemas import event_schema_bytes, schema_name
 from recorder.well_known import (MESSAGE_ENCODING, SCHEMA_ENCODING, SCHEMA_VERSION, header_profile,
                                  topic_of)
@@ -33,6 +34,7 @@ class TraceOutput:
         self._file = open(self.path, "wb")  # noqa: SIM115 - closed in close()
         self._writer = Writer(self._file, chunk_size=chunk_size, compression=CompressionType.ZSTD)
         self._writer.start(profile=profile or header_profile(), library=LIBRARY)
+        self._appender = AttachmentAppender(self._writer, self._file)
         self._file.flush()  # a crash from here on leaves a file that says what it is
         self._channels: dict[str, int] = {}
         self._clock = clock
@@ -65,8 +67,14 @@ class TraceOutput:
     def attachment(self, name: str, data: bytes, media_type: str, *, log_time: int) -> None:
         # Attachments go straight to the file, outside chunks: never compressed, never in a
         # chunk that text reads have to decompress.
-        self._writer.add_attachment(create_time=log_time, log_time=log_time, name=name,
-                                    media_type=media_type, data=data)
+        if not self._appender.write(name, data, media_type, log_time=log_time):
+            self._writer.add_attachment(create_time=log_time, log_time=log_time, name=name,
+                                        media_type=media_type, data=data)
+
+    def copy_attachment(self, path: str, *, offset: int, length: int, name: str, media_type: str, size: int) -> bool:
+        """Append the attachment record at ``offset`` of the trace ``path`` as stored, and index it; False,
+        writing nothing, when that is not the record of these fields (recorder._attachments)."""
+        return self._appender.copy(path, offset=offset, length=length, name=name, media_type=media_type, size=size)
 
     def metadata(self, name: str, data: dict[str, str]) -> None:
         self._writer.add_metadata(name, data)

@@ -20,6 +20,7 @@ from recorder._layout import Layout, RawMessage, decode_json
 from recorder._tables import NODE_KINDS, TABLES, decode_table, table_name
 from recorder.errors import (CorruptTraceError, NotATraceError, TraceError, TraceNotFoundError, TruncatedTraceError,
                              TruncatedTraceWarning, UnknownScreenshotError, UnsupportedSchemaError, recover_command)
+from recorder.stored import StoredImage
 from recorder.well_known import RUN_METADATA, SUPPORTED_SCHEMA_VERSIONS, kind_of_topic, profile_version
 
 __all__ = ["TraceReader", "TraceInfo", "RawRecord"]
@@ -237,6 +238,19 @@ class TraceReader:
             raise UnknownScreenshotError(self.path, str(digest))
         with open(self.path, "rb") as f:
             return read_image(f, self._layout, digest)
+
+    def stored(self, digest: str) -> StoredImage:
+        """A handle on the image stored under a sha256 hex digest: nothing is read until ``bytes()`` of it,
+        which reads and checks it as ``screenshot`` does.
+
+        Raises:
+            UnknownScreenshotError: no image with that hash is stored (derived images have no handle).
+        """
+        ref = self._layout.images.get(digest) if isinstance(digest, str) else None
+        if ref is None:
+            raise UnknownScreenshotError(self.path, str(digest))
+        return StoredImage(digest, self.path, offset=ref.offset, length=ref.length, size=ref.size,
+                           media_type=ref.media_type, read=self._stored)
 
     def image(self, ref: str | Mapping[str, Any]) -> bytes:
         """The bytes of an image part of a recorded prompt (or of a sha256 / recipe digest): a stored

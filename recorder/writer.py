@@ -15,12 +15,14 @@ from typing import Any
 
 import orjson
 
+from alpha_trace.env import hashed_digest
 from alpha_trace.events import (Event, IterationFinished, LLMCalled, NodeSelected, RunFinished, RunStarted, from_dict,
                                 kind_of, to_dict)
 from recorder._output import TraceOutput
 from recorder._tables import TableCollector, write_tables
 from recorder.errors import ImageDigestError, RecorderClosedError
 from recorder.redaction import Redactor
+from recorder.stored import StoredImage
 from recorder.well_known import PNG, RUN_METADATA, SCHEMA_VERSION
 
 __all__ = ["McapRecorder", "encode_event", "run_metadata"]
@@ -152,12 +154,29 @@ class McapRecorder:
             self.events += 1
             self._at_boundary = isinstance(event, (IterationFinished, RunFinished))
 
-    def put_image(self, digest: str, data: bytes, media_type: str = PNG) -> None:
+    def put_image(self, digest: str, data: bytes | StoredImage, media_type: str = PNG) -> None:
+        """Store ``data`` once under ``digest``, its sha256 (anything else raises ImageDigestError).
+
+        The digest is checked by hashing the bytes, unless ``alpha_trace.env.sha256_hex`` has just hashed
+        this very bytes object (the search and ``Recording`` hash every screenshot as they see it): then
+        its result is compared instead. A ``StoredImage`` (a replay's recorded screenshot) is checked by
+        its name and its record copied from its trace as stored.
+        """
         with self._lock:
             self._check_open()
             if digest in self._images:
                 return
-        actual = hashlib.sha256(data).hexdigest()
+        if isinstance(data, StoredImage):
+            if data.digest != digest:
+                raise ImageDigestError(digest, data.digest)
+            with self._lock:
+                if digest not in self._images:
+                    if not self._out.copy_attachment(data.path, offset=data.offset, length=data.length, name=digest,
+                                                     media_type=data.media_type, size=data.size):
+                        self._out.attachment(digest, bytes(data), data.media_type, log_time=self._out.now())
+                    self._images.add(digest)
+            return
+        actual = hashed_digest(data) or hashlib.sha256(data).hexdigest()
         if actual != digest:
             raise ImageDigestError(digest, actual)
         with self._lock:

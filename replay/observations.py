@@ -50,12 +50,16 @@ class ObservationStore:
     The first observation recorded for a prefix wins (a deterministic environment records the same
     one each time; ``conflicts`` counts prefixes for which the recording disagrees with itself).
     Screenshot bytes come from ``images`` (a TraceReader's ``screenshot``) once each, then are kept.
+    With ``handles`` (a TraceReader's ``stored``), observations carry a ``recorder.StoredImage`` per
+    screenshot instead, whose bytes are read only if something asks for them (``bytes()``): for a
+    replay in which nothing but its recorder reads them.
     """
 
-    def __init__(self, events: Iterable[Event], images: Callable[[str], bytes], *, trace: str = "") -> None:
+    def __init__(self, events: Iterable[Event], images: Callable[[str], bytes], *, trace: str = "",
+                 handles: Callable[[str], Any] | None = None) -> None:
         self.trace = trace
-        self._images = images
-        self._bytes: dict[str, bytes] = {}
+        self._images = handles or images
+        self._bytes: dict[str, Any] = {}
         self._lock = threading.Lock()
         self.observations: dict[Prefix, RecordedObservation] = {}
         self.steps: dict[Prefix, RecordedStep] = {}
@@ -105,7 +109,7 @@ class ObservationStore:
             return None
         return Observation(screenshot=self.image(rec.screenshot), a11y_tree=rec.a11y_text,
                            instruction=self.instruction, width=rec.width, height=rec.height,
-                           screenshot_sha256=rec.screenshot)  # the reader checked the bytes against this name
+                           screenshot_sha256=rec.screenshot)  # the reader checks the bytes against this name
 
     def step(self, prefix: Prefix) -> RecordedStep:
         return self.steps.get(prefix) or RecordedStep(reward=0.0, done=False)
@@ -116,7 +120,7 @@ class ObservationStore:
         if data is None:
             data = self._images(digest)
             with self._lock:
-                self._bytes.setdefault(digest, data)
+                data = self._bytes.setdefault(digest, data)
         return data
 
     def evaluate(self, prefix: Prefix) -> float:

@@ -15,7 +15,7 @@ from alpha_trace.events import Event, LLMCalled
 from alpha_trace.llm.openai_client import check_base_url, public_url
 from alpha_trace.llm.types import LLMClient
 from alpha_trace.search.agent import SearchResult
-from alpha_trace.sink import EventSink, ListSink, TeeSink
+from alpha_trace.sink import EventSink, ListSink, NullSink, TeeSink
 from replay.cache import CallCache, RecordedCall
 from replay.client import ReplayClient
 from replay.coverage import Coverage, CoverageReport
@@ -139,7 +139,10 @@ def replay_trace(trace: PathLike, *, overrides: Mapping[str, Any] | None = None,
                      f"so no call is served from this trace's cache")
     coverage = Coverage()
     client = ReplayClient(cache, on_miss=mode, live=live, model=model, coverage=coverage)
-    store = ObservationStore(recorded, reader.screenshot, trace=reader.path)
+    # Only a live model or a live environment reads a recorded screenshot's bytes (the cache keys name
+    # images by hash): otherwise observations carry handles, read only by a sink that needs the bytes.
+    lazy = env_mode is EnvMode.RECORDED and mode is not OnMiss.LIVE
+    store = ObservationStore(recorded, reader.screenshot, trace=reader.path, handles=reader.stored if lazy else None)
     if env_mode is EnvMode.RECORDED and () not in store:
         raise NotReplayableError(reader.path, "it records no observation of the reset state (replay with --env live)")
     factory = _environments(env_mode, mode, task, store, coverage, fallback_env and mode is OnMiss.LIVE)
@@ -153,7 +156,7 @@ def replay_trace(trace: PathLike, *, overrides: Mapping[str, Any] | None = None,
                          extras={"replay_of": reader.path, "on_miss": mode.value, "env": env_mode.value,
                                  "overrides": dict(overrides)})
     memory = ListSink()
-    sinks: list[EventSink] = [memory] + ([sink] if sink is not None else [])
+    sinks: list[EventSink] = [memory] + ([_with_bytes(sink)] if sink is not None else [])
     recorder = None
     if output is not None:
         from recorder import McapRecorder
@@ -257,6 +260,23 @@ def _environments(env_mode: EnvMode, on_miss: OnMiss, task: TaskSpec, store: Obs
         return CheckedEnvironment(live_factory(), store, coverage=coverage)
 
     return checked
+
+
+class _BytesSink:
+    """A caller's sink, given image bytes where the replay has a recorded screenshot's handle."""
+
+    def __init__(self, sink: EventSink) -> None:
+        self.sink = sink
+        self.emit, self.flush, self.close = sink.emit, sink.flush, sink.close
+
+    def put_image(self, digest: str, data: Any, media_type: str = "image/png") -> None:
+        self.sink.put_image(digest, data if isinstance(data, (bytes, bytearray, memoryview)) else bytes(data),
+                            media_type)
+
+
+def _with_bytes(sink: EventSink) -> EventSink:
+    """``sink`` as it is when it drops images (a NullSink: the progress display), else one given bytes."""
+    return sink if isinstance(sink, NullSink) else _BytesSink(sink)
 
 
 def _stopping_miss(result: SearchResult, coverage: Coverage) -> Exception | None:
