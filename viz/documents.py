@@ -9,7 +9,8 @@ from typing import Any
 
 from alpha_trace.events import LLMCalled, NodeEvaluated, NodeExpanded, ReflectionMade, RunFinished, RunStarted
 
-__all__ = ["fenced", "cell", "run_doc", "calls_doc", "expansion_doc", "system_prompts", "MIN_REPEAT", "Shown"]
+__all__ = ["fenced", "cell", "run_doc", "calls_doc", "expansion_doc", "system_prompts", "MIN_REPEAT", "Shown",
+           "TextIndex"]
 
 _TICKS = re.compile(r"`{3,}")
 
@@ -89,6 +90,31 @@ def _images(message: Mapping[str, Any]) -> list[str]:
 MIN_REPEAT = 160  # a prompt or prompt section at least this long is shown once, then referred to
 
 
+class TextIndex:
+    """Long texts seen so far, each with a value, looked up without hashing a whole text (a prompt runs
+    to tens of kB and most are looked up once): by length and both ends, then compared in full."""
+
+    __slots__ = ("_by_key",)
+    _END = 48
+
+    def __init__(self) -> None:
+        self._by_key: dict[tuple[int, str, str], list[tuple[str, Any]]] = {}
+
+    def get(self, text: str) -> Any:
+        """The value kept for ``text``, or None."""
+        for seen, value in self._by_key.get((len(text), text[:self._END], text[-self._END:]), ()):
+            if seen == text:
+                return value
+        return None
+
+    def put(self, text: str, value: Any) -> None:
+        """Keep ``value`` for ``text`` (not seen before)."""
+        self._by_key.setdefault((len(text), text[:self._END], text[-self._END:]), []).append((text, value))
+
+    def __len__(self) -> int:
+        return sum(map(len, self._by_key.values()))
+
+
 @dataclass(slots=True)
 class Shown:
     """What a recording's documents already show in full, and where: whole prompts (the K plan and
@@ -96,11 +122,11 @@ class Shown:
     the reflection, the plans, the narrations and the judge all repeat). A later occurrence is shown
     as a reference to that place: a document's entity path and the heading of the call in it."""
 
-    prompts: dict[str, str] = field(default_factory=dict)
-    sections: dict[str, tuple[str, str]] = field(default_factory=dict)  # body -> (its heading, place)
+    prompts: TextIndex = field(default_factory=TextIndex)  # prompt -> place
+    sections: TextIndex = field(default_factory=TextIndex)  # body -> (its heading, place)
 
 
-def _sections(text: str, where: str, seen: dict[str, tuple[str, str]]) -> str:
+def _sections(text: str, where: str, seen: TextIndex) -> str:
     """The prompt with every long section ("## ..." to the next) already shown replaced by a reference
     to where it was shown. ``seen`` maps a section's body to its heading there and that place."""
     if len(text) < MIN_REPEAT:
@@ -116,7 +142,7 @@ def _sections(text: str, where: str, seen: dict[str, tuple[str, str]]) -> str:
                 out.append(f"{head} — same as in {first[1]}\n" if first[0] == name else
                            f"{head} — same as “{first[0]}” in {first[1]}\n")
                 continue
-            seen[body] = (name, where)
+            seen.put(body, (name, where))
         out.append(part)
     return "\n## ".join(out)
 
@@ -145,7 +171,7 @@ def _call(call: LLMCalled, systems: Mapping[str, str], shown: Shown, doc: str) -
     first = shown.prompts.get(prompt) if len(prompt) >= MIN_REPEAT else None  # a short one: shown again
     if first is None:
         if len(prompt) >= MIN_REPEAT:
-            shown.prompts[prompt] = place
+            shown.prompts.put(prompt, place)
         parts += ["**prompt**", fenced(_sections(prompt, place, shown.sections))]
     else:  # the same prompt as an earlier call: the K samples of a plan or a ground step
         parts.append(f"**prompt** — same as in {first}")

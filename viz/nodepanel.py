@@ -81,11 +81,11 @@ class PanelRows:
     def _send_marks(self, rec: rr.RecordingStream) -> None:
         times = [rr.TimeColumn(NODE_TIMELINE, sequence=[i for i, _ in self.marks])]
         ms = [m for _, m in self.marks]
-        pts = [np.asarray(m.points, dtype=np.float32).reshape(-1, 2) for m in ms]
+        pts = np.asarray([p for m in ms for p in m.points], dtype=np.float32).reshape(-1, 2)
         rec.send_columns(NODE_MARKS, indexes=times, columns=rr.Points2D.columns(
-            positions=np.concatenate(pts), colors=np.asarray([c for m in ms for c in m.colors], dtype=np.uint32),
+            positions=pts, colors=np.asarray([c for m in ms for c in m.colors], dtype=np.uint32),
             radii=np.asarray([r for m in ms for r in m.radii], dtype=np.float32),
-            labels=[t for m in ms for t in m.labels]).partition([len(p) for p in pts]))
+            labels=[t for m in ms for t in m.labels]).partition([len(m.points) for m in ms]))
         strips = [len(m.strips) for m in ms]
         flat = [s for m in ms for s in m.strips]
         rec.send_columns(NODE_DRAGS, indexes=times, columns=rr.LineStrips2D.columns(
@@ -156,8 +156,7 @@ class NodePanels:
                 self._facts[child] = facts[-1]
             self._planned[child] = planned
         if ex.evaluation is not None:
-            for child in children:
-                self._judged[child] = _judge_table(child, ex.evaluation, state, index)
+            self._judged.update(_judge_tables(children, ex.evaluation, state, index))
         rest = [c for c in ex.calls if (c.sample, c.purpose) not in owned]
         actions = {c: state.nodes[c].label_action for c in children}
         k = index.get(node_id, 0)
@@ -235,18 +234,26 @@ def _planned_under(reflection: ReflectionMade | None, parent: str, index: Mappin
     return f"{head}\n\n{reflection.case}{alerts}\n\n{reflection.text.strip() or '(empty)'}"
 
 
-def _judge_table(child: str, ev: NodeEvaluated, state: TreeState, index: Mapping[str, int]) -> str:
-    rows = [f"## Judge ({ev.judge}): this node and its siblings", "", "| node | action | score | reason |",
+def _judge_tables(children: Sequence[str], ev: NodeEvaluated, state: TreeState,
+                  index: Mapping[str, int]) -> dict[str, str]:
+    """Each child's judge table: every sibling's score and reason, the child's own row in bold."""
+    head = [f"## Judge ({ev.judge}): this node and its siblings", "", "| node | action | score | reason |",
             "|---|---|---|---|"]
+    cells = []
     for i, c in enumerate(ev.children):
         score = f"{ev.scores[i]:+.3f}" if i < len(ev.scores) else "—"
         if i < len(ev.errors) and ev.errors[i]:
             score += " ⚠ unparseable"
         reason = ev.reasons[i] if i < len(ev.reasons) else ""
         action = state.nodes[c].label_action if c in state.nodes else ""
-        me = "**" if c == child else ""
-        rows.append(f"| {me}#{index.get(c, '?')} {c}{me} | `{docs.cell(action)}` | {me}{score}{me} | {docs.cell(reason)} |")
-    return "\n".join(rows)
+        cells.append((c, f"#{index.get(c, '?')} {c}", f"`{docs.cell(action)}`", score, docs.cell(reason)))
+    plain = [f"| {name} | {action} | {score} | {reason} |" for _, name, action, score, reason in cells]
+    out = {}
+    for child in children:
+        rows = [f"| **{name}** | {action} | **{score}** | {reason} |" if c == child else line
+                for (c, name, action, score, reason), line in zip(cells, plain)]
+        out[child] = "\n".join(head + rows)
+    return out
 
 
 def focus_rows(out: PanelRows, k: int) -> None:
