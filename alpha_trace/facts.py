@@ -1,9 +1,8 @@
 """The fields of the facts every producer records: an LLM call, an observation, the run's totals.
 
-The built-in search (``alpha_trace.search``) and any agent recorded through
-``alpha_trace.recording.Recording`` both describe a call with ``called_fields``, count it with
-``CallTotals.add`` and describe what they saw with ``observation_fields``, so a fact reads back the
-same whichever loop recorded it.
+``alpha_trace.recording`` (through which the built-in search and any agent of one's own record)
+describes a call with ``called_fields``, counts it with ``CallTotals.add`` and describes what was
+seen with ``observation_fields``, so a fact reads back the same whichever loop recorded it.
 """
 
 from __future__ import annotations

@@ -50,6 +50,14 @@ EXPORTED = {
         "import_osworld", "import_task", "ImportedTrace", "OSWorldImportError", "NotAResultsTreeError",
         "ResultsNotFoundError",
     ],
+    "alpha_trace.envs.osworld": [
+        "OSWorldEnvironment", "OSWorldTask", "load_tasks", "osworld_task", "osworld_tasks", "get_osworld_task",
+        "osworld_factory", "INSTALL",
+    ],
+    "alpha_trace.envs.miniwob": [
+        "MiniWoBEnvironment", "MiniWoBTask", "miniwob_tasks", "get_miniwob_task", "require_browser",
+        "BrowserMissingError", "ExtraMissingError",
+    ],
     "viz": [
         "export_rrd", "log_trace", "RerunSink", "open_live_sink", "explain", "explain_events", "format_explanation",
         "Explanation", "Finding", "default_blueprint", "serve_rrd", "spawn_rrd",

@@ -12,6 +12,6 @@ from alpha_trace.envs.miniwob.errors import (APT_INSTALL, EXTRA_INSTALL, Browser
                                              RestoreMismatch)
 from alpha_trace.envs.miniwob.registry import MiniWoBTask, get_miniwob_task, miniwob_task_definition, miniwob_tasks
 
-__all__ = ["MiniWoBEnvironment", "FingerprintBook", "instantiate", "instruction_of", "require_browser", "score_of",
-           "miniwob_tasks", "get_miniwob_task", "miniwob_task_definition", "MiniWoBTask", "APT_INSTALL",
-           "EXTRA_INSTALL", "BrowserMissingError", "ExtraMissingError", "RestoreMismatch"]
+# What a user imports; the other names above stay importable from here (the CLI and the tests use them).
+__all__ = ["MiniWoBEnvironment", "MiniWoBTask", "miniwob_tasks", "get_miniwob_task", "require_browser",
+           "BrowserMissingError", "ExtraMissingError"]

@@ -12,7 +12,6 @@ from alpha_trace.envs.osworld.install import (DESKTOP_ENV_VERSION, INSTALL, TASK
 from alpha_trace.envs.osworld.registry import ENV_OPTIONS, get_osworld_task, osworld_factory, osworld_tasks
 from alpha_trace.envs.osworld.tasks import TASKS_ENV, OSWorldTask, load_tasks, osworld_task
 
-__all__ = ["OSWorldEnvironment", "OSWorldTask", "load_tasks", "osworld_task", "to_command", "xml_nodes", "xml_to_a11y",
-           "import_desktop_env", "SPECIAL", "SNAPSHOT_PROVIDERS", "INSTALL", "TASK_STACK_INSTALL",
-           "TASK_STACK_PACKAGES", "DESKTOP_ENV_VERSION", "TASKS_ENV", "ENV_OPTIONS", "osworld_tasks", "get_osworld_task",
-           "osworld_factory"]
+# What a user imports; the other names above stay importable from here (the CLI, the importer and the tests).
+__all__ = ["OSWorldEnvironment", "OSWorldTask", "load_tasks", "osworld_task", "osworld_tasks", "get_osworld_task",
+           "osworld_factory", "INSTALL"]
