@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -12,13 +11,22 @@ from alpha_trace.events import LLMCalled, NodeEvaluated, NodeExpanded, Reflectio
 __all__ = ["fenced", "cell", "run_doc", "calls_doc", "expansion_doc", "system_prompts", "MIN_REPEAT", "Shown",
            "TextIndex"]
 
-_TICKS = re.compile(r"`{3,}")
+def _longest_ticks(text: str) -> int:
+    """The longest run of three or more backticks in ``text`` (2 when there is none), found with
+    ``str.find`` (prompts run to tens of kB; a regular expression walks every character)."""
+    longest, at, size = 2, text.find("```"), len(text)
+    while at >= 0:
+        end = at + 3
+        while end < size and text[end] == "`":
+            end += 1
+        longest = max(longest, end - at)
+        at = text.find("```", end)
+    return longest
 
 
 def fenced(text: str, info: str = "text") -> str:
     """A fenced code block longer than any backtick run inside ``text``."""
-    longest = max((len(m) for m in _TICKS.findall(text)), default=2) if "```" in text else 2
-    fence = "`" * (longest + 1)
+    fence = "`" * (_longest_ticks(text) + 1)
     return f"{fence}{info}\n{text.rstrip()}\n{fence}"
 
 
@@ -71,20 +79,27 @@ def _texts(message: Mapping[str, Any]) -> str:
     return "\n".join(p.get("text", "") for p in content or () if isinstance(p, dict) and p.get("type") == "text")
 
 
-def _images(message: Mapping[str, Any]) -> list[str]:
-    """The message's images as short labels: a screenshot by hash, a derived one (the narrator's marked
-    screenshot or zoom crop, kept as a recipe) by its operation and source hash."""
+def _content(message: Mapping[str, Any]) -> tuple[str, list[str]]:
+    """A message's text parts joined (``_texts``) and its images as short labels: a screenshot by hash,
+    a derived one (the narrator's marked screenshot or zoom crop, kept as a recipe) by its operation
+    and source hash."""
     content = message.get("content")
-    out = []
-    for p in content if isinstance(content, list) else ():
-        if not isinstance(p, dict) or p.get("type") != "image":
+    if isinstance(content, str):
+        return content, []
+    texts, out, listed = [], [], isinstance(content, list)
+    for p in content or ():
+        if not isinstance(p, dict):
             continue
-        derived = p.get("derived")
-        if isinstance(derived, dict) and isinstance(derived.get("from"), str):
-            out.append(f"{derived.get('op')} of {derived['from'][:12]}")
-        elif isinstance(p.get("sha256"), str):
-            out.append(p["sha256"][:12])
-    return out
+        kind = p.get("type")
+        if kind == "text":
+            texts.append(p.get("text", ""))
+        elif kind == "image" and listed:
+            derived = p.get("derived")
+            if isinstance(derived, dict) and isinstance(derived.get("from"), str):
+                out.append(f"{derived.get('op')} of {derived['from'][:12]}")
+            elif isinstance(p.get("sha256"), str):
+                out.append(p["sha256"][:12])
+    return "\n".join(texts), out
 
 
 MIN_REPEAT = 160  # a prompt or prompt section at least this long is shown once, then referred to
@@ -161,8 +176,9 @@ def _call(call: LLMCalled, systems: Mapping[str, str], shown: Shown, doc: str) -
         if m.get("role") == "system":
             system.append(_texts(m))
         else:
-            user.append(_texts(m))
-            images += _images(m)
+            text, shown_images = _content(m)
+            user.append(text)
+            images += shown_images
     system_text = "\n".join(system)
     if system_text and systems.get(call.purpose) != system_text:
         parts += ["**system**", fenced(system_text)]
