@@ -12,7 +12,10 @@ The baseline, measured in the same run, is decoding every event of the same trac
   A replay with the recorded config is the ablation whose every call the cache answers, so both
   sides do the recording's work; ``ablation`` is one with a real override (``c``, skipping the calls
   the recording never made), reported beside it with its coverage; and, as a diagnostic, copying the
-  trace's screenshots alone into a new file (read, checked, written) over the same decode time.
+  trace's screenshots alone into a new file (each attachment record as stored, as the replay does)
+  over the same decode time.
+
+Each timed replay writes a new file (the last one is deleted first, outside the timing).
 
 Timings are interleaved (decode, check, write, in turn) and the median of each is taken, after one
 warm-up replay (imports, first-use costs and the page cache are not the figure).
@@ -55,15 +58,17 @@ def _timed(fn: Any, *args: Any, **kwargs: Any) -> tuple[float, Any]:
 
 
 def _image_copy_s(trace: Path, out: Path) -> float:
-    """Diagnostic: read every stored screenshot of the trace and write it into a new trace (no events):
-    the part of P4w that any replay writing its trace pays and decoding the events does not."""
+    """Diagnostic: copy every stored screenshot of the trace into a new trace (no events), as a replay
+    writing its trace does (each attachment record as stored): the part of P4w that any replay writing
+    its trace pays and decoding the events does not."""
     from recorder import McapRecorder, TraceReader
 
+    out.unlink(missing_ok=True)
     t0 = time.perf_counter()
     reader = TraceReader(trace)
     with McapRecorder(out) as rec:
         for digest in reader.screenshots:
-            rec.put_image(digest, reader.screenshot(digest), reader.media_type(digest))
+            rec.put_image(digest, reader.stored(digest))
     return time.perf_counter() - t0
 
 
@@ -89,8 +94,10 @@ def measure_p4_split(trace: str | Path, *, repeats: int = 3) -> dict[str, dict[s
             decode.append(_timed(lambda: TraceReader(trace).events())[0])
             seconds, checked = _timed(check_trace, trace)
             check.append(seconds)
+            out.unlink()  # a new trace each time: truncating the last one's hundreds of MB is not the replay's work
             seconds, written = _timed(replay_trace, trace, output=out)
             write.append(seconds)
+        out.unlink()
         seconds, ablated = _timed(replay_trace, trace, overrides=ABLATION, on_miss="skip", output=out)
         ablation.append(seconds)
         written_bytes = out.stat().st_size
