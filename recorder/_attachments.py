@@ -10,7 +10,6 @@ library's ``add_attachment``. Records written here are read back by the library 
 
 from __future__ import annotations
 
-import os
 import struct
 import zlib
 from typing import IO, Any
@@ -72,19 +71,21 @@ class AttachmentAppender:
         state = self._state()
         if state is None:
             return False
-        with open(path, "rb") as src:
-            fd = src.fileno()
-            start = os.pread(fd, 25, offset)
+        with open(path, "rb", buffering=0) as src:
+            src.seek(offset)
+            start = src.read(25)
             if len(start) != 25:
                 return False
             log_time, create_time = struct.unpack_from("<QQ", start, 9)
             head = record_head(name, media_type, size, log_time, create_time)
-            if len(head) + size + 4 != length or os.pread(fd, len(head), offset) != head:
+            src.seek(offset)
+            if len(head) + size + 4 != length or src.read(len(head)) != head:
                 return False
+            src.seek(offset)
             at = self._file.tell()
             done = 0
             while done < length:
-                piece = os.pread(fd, min(length - done, _PIECE), offset + done)
+                piece = src.read(min(length - done, _PIECE))
                 if not piece:
                     raise OSError(f"{path} ended inside the attachment record at byte {offset}")
                 self._file.write(piece)
