@@ -5,8 +5,9 @@
 Times ``check_trace`` and ``replay_trace(output=...)`` on the trace (medians of 3), and with
 ``--record`` the OSWorld workload recorded against a NullSink run (2 each, the render cache warm), with
 the time spent inside ``TraceReader.events`` (decode), ``TraceReader.screenshot`` (reading each image,
-checked against its sha256), ``first_divergence`` and each ``McapRecorder`` method; the rest is the
-search. No profiler: the parts are what they cost at full speed. The wrappers are undone on return.
+checked against its sha256: absent where the replay reads none), ``first_divergence`` and each
+``McapRecorder`` method; the rest is the search. Beside them: hashing every image once, and computing
+every recorded call's key once (``call_keys_s``, part of the search's time in a replay). No profiler: the parts are what they cost at full speed. The wrappers are undone on return.
 """
 
 from __future__ import annotations
@@ -98,8 +99,24 @@ def measure_parts(trace: str | Path, *, record: bool = False) -> dict[str, Any]:
     for blob in blobs:
         hashlib.sha256(blob).hexdigest()
     out.update(sha256_all_images_s=round(time.perf_counter() - t0, 3), images=len(blobs),
-               image_bytes=sum(map(len, blobs)), calls=len(reader.calls()))
+               image_bytes=sum(map(len, blobs)), calls=len(reader.calls()), **_keys(reader))
     return out
+
+
+def _keys(reader: Any) -> dict[str, Any]:
+    """Computing every recorded call's key once (what a replay does for each request it makes), and
+    the bytes of canonical JSON hashed."""
+    from alpha_trace.events import LLMCalled
+    from alpha_trace.llm.keys import call_key
+    from alpha_trace.llm.types import LLMRequest
+
+    requests = [LLMRequest(model=e.model, messages=e.messages, params=e.params, purpose=e.purpose, node=e.node,
+                           sample=e.sample, chunk_step=e.chunk_step, attempt=e.attempt)
+                for e in reader.iter_events([LLMCalled])]
+    t0 = time.perf_counter()
+    keys = [call_key(r) for r in requests]
+    seconds = time.perf_counter() - t0
+    return {"call_keys_s": round(seconds, 3), "call_keys": len(keys)}
 
 
 def main(argv: list[str] | None = None) -> int:
