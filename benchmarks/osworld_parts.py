@@ -7,7 +7,8 @@ Times ``check_trace`` and ``replay_trace(output=...)`` on the trace (medians of 
 the time spent inside ``TraceReader.events`` (decode), ``TraceReader.screenshot`` (reading each image,
 checked against its sha256: absent where the replay reads none), ``first_divergence`` and each
 ``McapRecorder`` method; the rest is the search. Beside them: hashing every image once, and computing
-every recorded call's key once (``call_keys_s``, part of the search's time in a replay). No profiler: the parts are what they cost at full speed. The wrappers are undone on return.
+every recorded call's key once (``call_keys_s``, part of the search's time in a replay), a CRC32 of
+every image, and encoding every event and its redaction pre-scan as the recorder does. No profiler: the parts are what they cost at full speed. The wrappers are undone on return.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import statistics
 import sys
 import tempfile
 import time
+import zlib
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
@@ -98,9 +100,33 @@ def measure_parts(trace: str | Path, *, record: bool = False) -> dict[str, Any]:
     t0 = time.perf_counter()
     for blob in blobs:
         hashlib.sha256(blob).hexdigest()
-    out.update(sha256_all_images_s=round(time.perf_counter() - t0, 3), images=len(blobs),
-               image_bytes=sum(map(len, blobs)), calls=len(reader.calls()), **_keys(reader))
+    sha_s = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    for blob in blobs:
+        zlib.crc32(blob)
+    out.update(sha256_all_images_s=round(sha_s, 3), crc32_all_images_s=round(time.perf_counter() - t0, 3),
+               images=len(blobs), image_bytes=sum(map(len, blobs)), calls=len(reader.calls()), **_keys(reader),
+               **_event_writes(reader))
     return out
+
+
+def _event_writes(reader: Any) -> dict[str, Any]:
+    """Encoding every event as the recorder does, and the redaction pre-scan of those payloads with one
+    recorder's memory of clean text (no secrets set: the patterns alone)."""
+    from alpha_trace.events import to_dict
+    from recorder import Redactor
+    from recorder.writer import _call_payload, encode_event
+
+    events = reader.events()
+    t0 = time.perf_counter()
+    payloads = [_call_payload(e) or encode_event(to_dict(e)) for e in events]
+    encode_s = time.perf_counter() - t0
+    redactor, clean = Redactor(), set()
+    t0 = time.perf_counter()
+    unchanged = sum(redactor.leaves_unchanged(p, clean) for p in payloads)
+    return {"events_encode_s": round(encode_s, 3), "redaction_scan_s": round(time.perf_counter() - t0, 3),
+            "event_bytes": sum(map(len, payloads)), "events_unchanged_by_redaction": unchanged,
+            "lines_scanned": sum(p.count(b"\\n") + 1 for p in payloads)}
 
 
 def _keys(reader: Any) -> dict[str, Any]:

@@ -112,20 +112,14 @@ class Redactor:
             payload: the JSON text.
             clean: pieces of the JSON text (between escaped newlines, as they are in it, not
                 lower-cased) already found clean; the pieces found clean now are added. Prompts repeat the same screen lines many times,
-                so a recorder that keeps this set scans each line once. Whole paragraphs (between
-                two escaped newlines in a row: a prompt's accessibility tree under its heading) are
-                added too and looked up first, so a repeated tree costs one lookup, not one per line.
+                so a recorder that keeps this set scans each line once.
         """
         if not self.secrets and not self.patterns:
             return True
-        if clean is None:
-            pieces = payload.split(b"\\n")
-            paragraphs: list[bytes] = []
-        else:  # cut first, lower only the pieces not already known clean
-            paragraphs = [p for p in payload.split(b"\\n\\n") if p not in clean]
-            pieces = [p for paragraph in paragraphs for p in paragraph.split(b"\\n") if p not in clean]
+        pieces = payload.split(b"\\n")  # cut first, lower only the pieces not already known clean
+        if clean is not None:
+            pieces = [p for p in pieces if p not in clean]
             if not pieces:
-                clean.update(paragraphs)
                 return True
         text = b"\n".join(pieces).lower()  # a real newline: in no trigger, and never in a JSON text
         low = None
@@ -147,7 +141,6 @@ class Redactor:
             if len(clean) > _MAX_CLEAN:
                 clean.clear()
             clean.update(pieces)
-            clean.update(paragraphs)
         return True
 
     def value(self, value: Any) -> Any:

@@ -104,17 +104,6 @@ def test_a_text_that_redaction_would_change_is_never_passed_as_unchanged(value):
     assert clean and not r.leaves_unchanged(_payload(value), clean)
 
 
-def test_a_known_paragraph_is_passed_whole_and_a_secret_beside_it_still_found():
-    r = Redactor(secrets=("hunter22",))
-    tree = "## Screen elements\n" + "\n".join(f"button\tOK {i}" for i in range(200))
-    clean: set[bytes] = set()
-    assert r.leaves_unchanged(_payload({"text": f"plan\n\n{tree}\n\nthe screenshot"}), clean)
-    assert _payload({"t": tree})[6:-2] in clean  # the whole paragraph, looked up before its lines
-    for bad in ("say hunter22", "Bearer abcdefghijklmnop", "sk-" + "x" * 20):
-        assert not r.leaves_unchanged(_payload({"text": f"ground\n\n{tree}\n\n{bad}"}), clean)
-        assert not r.leaves_unchanged(_payload({"text": f"{tree}\n{bad}\n\nmore"}), clean)
-
-
 @pytest.mark.parametrize("value", [
     {"params": {"max_tokens": 800, "temperature": 1.0}, "usage": {"prompt_tokens": 3}},
     {"text": "menu\tPasswords and autofill\tenabled — café", "tokens": ["secret of the bearer"[:6]]},
