@@ -3,10 +3,10 @@ images and metadata by index), a damaged one handed to the salvage scan.
 
 The library reads the summary (records of unknown kinds are skipped, bytes a known record has
 beyond its fields are ignored, as the MCAP specification says), the chunks that hold the wanted
-topics in log-time order with their CRCs checked, and single records at the offsets the indexes
-give. Two checks the library leaves to its caller are made here: the footer's CRC over the summary
-(a summary that fails it is not trusted: the caller scans the file instead) and an image's sha256
-against its name.
+topics with their CRCs checked (put in log-time order here, as the library's merge would), and
+single records at the offsets the indexes give. Two checks the library leaves to its caller are made
+here: the footer's CRC over the summary (a summary that fails it is not trusted: the caller scans the
+file instead) and an image's sha256 against its name.
 """
 
 from __future__ import annotations
@@ -16,15 +16,16 @@ import io
 import os
 import zlib
 from collections.abc import Iterable, Iterator
+from operator import attrgetter, itemgetter
 from typing import IO, Any
 
-from mcap.reader import SeekingReader
-from mcap.records import (Attachment, AttachmentIndex, Channel, ChunkIndex, Footer, Header, Metadata, MetadataIndex,
-                          Schema, Statistics)
-from mcap.stream_reader import StreamReader
+from mcap.opcode import Opcode
+from mcap.records import (Attachment, AttachmentIndex, Channel, Chunk, ChunkIndex, Footer, Header, Message, Metadata,
+                          MetadataIndex, Schema, Statistics)
+from mcap.stream_reader import StreamReader, breakup_chunk
 from mcap.summary import Summary
 
-from recorder._layout import MAGIC, PARSE_ERRORS, ChunkRef, ImageRef, Layout, RawMessage, Unusable, read_header
+from recorder._layout import MAGIC, PARSE_ERRORS, ChunkRef, ImageRef, Layout, RawMessage, Unusable, parse, read_header
 from recorder import _salvage as salvage
 from recorder.errors import CorruptChunkError, CorruptImageError, CorruptTraceError
 from recorder.well_known import TABLE_PREFIX
@@ -53,17 +54,6 @@ class _Capped:
 
     def tell(self) -> int:
         return self._pos
-
-
-class _Seeking(SeekingReader):
-    """The library's seeking reader, given the summary this module already read and checked."""
-
-    def __init__(self, stream: _Capped, summary: Summary) -> None:
-        super().__init__(stream, validate_crcs=True)
-        self._checked = summary
-
-    def get_summary(self) -> Summary:
-        return self._checked
 
 
 def _record_at(f: IO[bytes], size: int, offset: int) -> Any:  # noqa: ANN401 - any mcap record
@@ -132,22 +122,74 @@ def read_index(f: IO[bytes], path: str, size: int, data_start: int, header: Head
 
 def iter_messages(f: IO[bytes], layout: Layout, topics: Iterable[str]) -> Iterator[RawMessage]:
     """The messages on ``topics``, in log-time order, reading only the chunks whose index names one of
-    them; each chunk CRC-checked. Raises CorruptChunkError for a chunk that fails."""
+    them; each chunk CRC-checked. Raises CorruptChunkError for a chunk that fails.
+
+    The order is the one the library's log-time merge gives (ties by chunk offset, then by place in the
+    chunk), got without its per-message heap: chunks whose index times overlap (a flush writes its bulky
+    kinds in a chunk of their own over the same times) are read together and their messages stably sorted,
+    concatenated in file order; a chunk whose times overlap no other is yielded after a sort that finds it
+    already ordered. That is the merge's order as long as every chunk's messages lie within the times its
+    index gives, which is checked (the library's writer makes them so).
+    """
     if not layout.chunks:
         return  # the library would scan the whole file for messages that are not there
     assert layout.summary is not None
-    f.seek(0)
-    messages = _Seeking(_Capped(f, layout.size), layout.summary).iter_messages(topics=list(topics), log_time_order=True)
-    while True:
-        try:
-            _schema, channel, m = next(messages)
-        except StopIteration:
-            return
-        except (*PARSE_ERRORS, KeyError) as exc:
-            at = f.tell()
-            offset = next((c.offset for c in layout.chunks if c.offset < at <= c.offset + c.length), at)
-            raise CorruptChunkError(layout.path, offset, f"chunk fails its check ({exc})") from None
-        yield RawMessage(channel.id, m.log_time, m.sequence, m.data)
+    names = set(topics)
+    wanted = {cid for cid, ch in layout.channels.items() if ch.topic in names}
+    for group in _overlapping(c for c in layout.summary.chunk_indexes
+                              if not c.message_index_offsets or not wanted.isdisjoint(c.message_index_offsets)):
+        found: list[RawMessage] = []
+        for index in sorted(group, key=_OFFSET):
+            found += _chunk_messages(f, layout, index, wanted)
+        found.sort(key=_LOG_TIME)
+        yield from found
+
+
+_OFFSET = attrgetter("chunk_start_offset")
+_LOG_TIME = itemgetter(1)  # RawMessage.log_time
+
+
+def _overlapping(indexes: Iterable[ChunkIndex]) -> Iterator[list[ChunkIndex]]:
+    """The chunk indexes in runs whose times overlap (touching counts), each run after the last in time."""
+    group: list[ChunkIndex] = []
+    end = -1
+    for index in sorted(indexes, key=attrgetter("message_start_time", "chunk_start_offset")):
+        if group and index.message_start_time > end:
+            yield group
+            group = []
+        group.append(index)
+        end = max(end, index.message_end_time)
+    if group:
+        yield group
+
+
+def _chunk_messages(f: IO[bytes], layout: Layout, index: ChunkIndex, wanted: set[int]) -> list[RawMessage]:
+    """The messages of one chunk on the ``wanted`` channels, in their order there, the chunk CRC-checked and
+    each message's log time checked against the chunk's index."""
+    at = index.chunk_start_offset
+    f.seek(at)
+    record = f.read(min(index.chunk_length, max(layout.size - at, 0)))
+    try:
+        if len(record) < 9 or record[0] != Opcode.CHUNK:
+            raise Unusable("the chunk index points elsewhere")
+        records = breakup_chunk(parse(Chunk, record[9:]), validate_crc=True)
+    except (Unusable, *PARSE_ERRORS) as exc:
+        raise CorruptChunkError(layout.path, at, f"chunk fails its check ({exc})") from None
+    out: list[RawMessage] = []
+    start, end = index.message_start_time, index.message_end_time
+    for m in records:
+        if type(m) is not Message:
+            continue
+        cid = m.channel_id
+        if cid in wanted:
+            if not start <= m.log_time <= end:
+                raise CorruptChunkError(layout.path, at, f"chunk holds a message at log time {m.log_time}, outside "
+                                        f"the times its index gives ({start} to {end})")
+            out.append(RawMessage(cid, m.log_time, m.sequence, m.data))
+        elif cid not in layout.channels:
+            raise CorruptChunkError(layout.path, at, f"chunk fails its check (a message on channel {cid}, "
+                                    "which the summary does not name)")
+    return out
 
 
 def read_image(f: IO[bytes], layout: Layout, digest: str) -> bytes:

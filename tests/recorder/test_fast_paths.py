@@ -1,20 +1,27 @@
 """The recorder's fast paths equal their general paths, over generated input (hypothesis):
-the writer's orjson encoding of LLMCalled, the redaction pre-scan, and the tables stored on close."""
+the writer's orjson encoding of LLMCalled, the redaction pre-scan, the tables stored on close, and
+the reader's log-time order of chunked messages."""
 
 from __future__ import annotations
 
 import dataclasses
 import hashlib
 import json
+import struct
 import tempfile
 from pathlib import Path
 
 import pandas as pd
+import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
+from mcap.opcode import Opcode
+from mcap.reader import SeekingReader
+from mcap.writer import CompressionType, Writer
 
 from alpha_trace.events import LLMCalled, to_dict
-from recorder import McapRecorder, Redactor, TraceReader, frames
+from recorder import CorruptChunkError, McapRecorder, Redactor, TraceReader, frames
+from recorder._indexed import iter_messages, read_layout
 from recorder._tables import FORMAT, TABLES, TableCollector, encode_table
 from recorder.writer import _call_payload, encode_event
 from tests.alpha_trace.test_reducer import max_backup_stream
@@ -141,3 +148,66 @@ def test_a_table_with_no_json_form_is_built_from_the_events(tmp_path):
     assert set(reader._layout.deferred) == {"alpha_trace.table.nodes", "alpha_trace.table.iterations"}  # noqa: SLF001
     pd.testing.assert_frame_equal(reader.calls(), frames.calls_frame(reader.events()))
     assert reader.calls()["latency_s"].iloc[0] == float("inf")
+
+
+# ---- the reader's order against the library's log-time merge ----
+_TOPICS = ("/a", "/b", "/c")
+# chunks of (channel, log time) messages: few times, so ties within and across chunks are common;
+# times in any order within a chunk, chunks overlapping or not
+_chunks = st.lists(st.lists(st.tuples(st.integers(0, 2), st.integers(0, 12)), max_size=6), max_size=7)
+
+
+def _chunked_file(path: Path, chunks: list[list[tuple[int, int]]], compression: CompressionType) -> None:
+    """An MCAP file with each list of messages in a chunk of its own, through the library's writer."""
+    with open(path, "wb") as f:
+        writer = Writer(f, chunk_size=1 << 30, compression=compression)
+        writer.start(profile="", library="test")
+        schema = writer.register_schema(name="s", encoding="jsonschema", data=b"{}")
+        ids = [writer.register_channel(topic=t, message_encoding="json", schema_id=schema) for t in _TOPICS]
+        seq = 0
+        for chunk in chunks:
+            for channel, t in chunk:
+                writer.add_message(ids[channel], log_time=t, data=b"%d" % seq, publish_time=t, sequence=seq)
+                seq += 1
+            writer.flush()  # ends the chunk
+        writer.finish()
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@given(_chunks, st.sets(st.sampled_from(_TOPICS), min_size=1), st.sampled_from([CompressionType.ZSTD, CompressionType.NONE]))
+@example([[(0, 5), (1, 5), (0, 3)], [(1, 5), (2, 4)], [(0, 5)]], {"/a", "/b", "/c"}, CompressionType.ZSTD)
+@example([[(0, 1), (0, 2)], [(1, 2), (1, 3)], [(2, 3)]], {"/a", "/c"}, CompressionType.NONE)
+def test_messages_come_in_the_order_of_the_librarys_log_time_merge(chunks, topics, compression):
+    """Ties (the same log time) within a chunk go by place in it, across chunks by the chunk's offset."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "chunks.mcap"
+        _chunked_file(path, chunks, compression)
+        layout = read_layout(path)
+        assert layout.damage is None
+        with open(path, "rb") as f:
+            ours = [tuple(m) for m in iter_messages(f, layout, topics)]
+        with open(path, "rb") as f:
+            merged = [(c.id, m.log_time, m.sequence, m.data)
+                      for _s, c, m in SeekingReader(f).iter_messages(topics=sorted(topics), log_time_order=True)]
+    assert ours == merged
+    assert len(ours) == sum(_TOPICS[c] in topics for chunk in chunks for c, _t in chunk)
+
+
+def test_a_chunk_index_whose_times_do_not_hold_its_messages_is_reported(tmp_path):
+    """The order rests on each chunk's index giving its messages' first and last log times; an index
+    that does not (summary CRC left out, so the summary is trusted) is a damaged trace, not a reordering."""
+    path = tmp_path / "lying.mcap"
+    _chunked_file(path, [[(0, 1), (0, 9)], [(0, 5)]], CompressionType.ZSTD)
+    data = bytearray(path.read_bytes())
+    footer = len(data) - 8 - 29
+    summary_start = struct.unpack_from("<Q", data, footer + 9)[0]
+    at = summary_start
+    while data[at] != Opcode.CHUNK_INDEX:  # the first chunk index: its message_end_time says 4, not 9
+        at += 9 + struct.unpack_from("<Q", data, at + 1)[0]
+    struct.pack_into("<Q", data, at + 9 + 8, 4)
+    struct.pack_into("<I", data, footer + 9 + 16, 0)  # no summary CRC
+    path.write_bytes(bytes(data))
+    layout = read_layout(path)
+    assert layout.damage is None and layout.summary.chunk_indexes[0].message_end_time == 4
+    with open(path, "rb") as f, pytest.raises(CorruptChunkError, match="outside the times its index gives"):
+        list(iter_messages(f, layout, {"/a"}))
