@@ -170,7 +170,7 @@ class TraceReader:
             yield from (m for m in self._scan_messages if m.channel in ids)
             return
         # The recorder writes the bulky kinds in chunks of their own after the others of the same
-        # flush, so file order is not emission order: log times are, and the library reads in their order.
+        # flush, so file order is not emission order: log times are, and iter_messages puts them in that order.
         with open(self.path, "rb") as f:
             yield from iter_messages(f, lay, {lay.channels[cid].topic for cid in ids})
 
