@@ -9,13 +9,14 @@ reproduce the recording exactly.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from alpha_trace.events import Event, RunFinished, comparable, kind_of
+from alpha_trace.events import VOLATILE_FIELDS, Event, RunFinished, comparable, kind_of
 from replay.fields import FieldDifference, differences, excerpt_pair, first_difference, short
 
 __all__ = ["Divergence", "NodeChange", "TreeSummary", "TraceDiff", "first_divergence", "tree_summary", "diff_events",
@@ -83,6 +84,22 @@ class Divergence:
                 "a_ended": self.a_ended, "b_ended": self.b_ended, "text": self.describe()}
 
 
+_COMPARED: dict[type, tuple[str, ...]] = {}  # an event class's fields that comparable keeps
+
+
+def _same_fields(ea: Event, eb: Event) -> bool:
+    """Two events of one class whose compared fields are equal as they stand (no dicts built): then
+    their ``comparable`` dicts are equal too. False means only "compare the dicts"."""
+    t = type(ea)
+    if type(eb) is not t or t is RunFinished:  # RunFinished's totals are compared in part
+        return False
+    names = _COMPARED.get(t)
+    if names is None:
+        volatile = VOLATILE_FIELDS.get(t.__name__, frozenset())
+        names = _COMPARED.setdefault(t, tuple(f.name for f in dataclasses.fields(t) if f.name not in volatile))
+    return all(getattr(ea, n) == getattr(eb, n) for n in names)
+
+
 def first_divergence(a: Sequence[Event], b: Sequence[Event], *, ignore_config: bool = False,
                      rel_tol: float = 0.0) -> Divergence | None:
     """The first event at which the streams differ, comparing ``comparable`` dicts (the determinism
@@ -98,6 +115,8 @@ def first_divergence(a: Sequence[Event], b: Sequence[Event], *, ignore_config: b
             return Divergence(index=index, seq=ref.seq, iteration=ref.iteration, node=_node_of(ref),
                               kind=kind_of(ea) if ea else "", kind_b=kind_of(eb) if eb else None, path="", a=None,
                               b=None, a_ended=ea is None, b_ended=eb is None)
+        if _same_fields(ea, eb):  # the common case, without building either dict
+            continue
         da, db = comparable(ea), comparable(eb)
         if ignore_config and da["kind"] == db["kind"] == "RunStarted":
             da.pop("config", None)
