@@ -30,6 +30,8 @@ __all__ = [
     "normalise",
     "same_function",
     "split_actions",
+    "CODE_AGENT",
+    "CODE_AGENT_ELSEWHERE",
 ]
 
 # name -> the argument kinds it takes ("int" coordinates/amounts, "str" text)
@@ -46,12 +48,18 @@ _SIGNATURES: dict[str, tuple[str, ...] | None] = {
     "wait": (),
     "done": (),
     "fail": (),
+    "call_code_agent": ("str",),  # the planner's second agent (alpha_trace/code): runs programs, not GUI input
 }
 _ALIASES = {"doubleClick": "double_click", "rightClick": "right_click", "typewrite": "write",
             "type": "write", "move_to": "moveTo", "drag_to": "dragTo"}
 ACTION_NAMES: tuple[str, ...] = tuple(_SIGNATURES)
 POINTER_ACTIONS: frozenset[str] = frozenset({"click", "double_click", "right_click", "moveTo", "dragTo"})
 TERMINAL_ACTIONS: frozenset[str] = frozenset({"done", "fail"})
+CODE_AGENT = "call_code_agent"
+# what an environment says when it is handed call_code_agent itself (the search runs the code agent,
+# where the environment has a code surface; a desktop never executes the call as input)
+CODE_AGENT_ELSEWHERE = ("call_code_agent is not offered here: this environment has no code surface "
+                        "(browser tasks have none); use GUI actions")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -149,6 +157,9 @@ def read_for_environment(text: str, read: Callable[[str], T] = parse_action) -> 
     and the ``invalid_action`` info every environment reports for text it cannot read. Anything ``read``
     raises is a bad action, never an environment failure (``click(1e999, 0)`` overflows ``int()``)."""
     try:
+        parsed = try_parse_action(text)
+        if parsed is not None and parsed.name == CODE_AGENT:
+            return None, {"invalid_action": CODE_AGENT_ELSEWHERE}
         return read(text), {}
     except ActionSyntaxError as err:
         return None, {"invalid_action": err.reason}
@@ -181,6 +192,8 @@ def normalise(text: str) -> str:
     action = try_parse_action(text)
     if action is None:
         return "invalid:" + " ".join(text.split())
+    if action.name == CODE_AGENT:  # one instruction, however it is spaced or capitalised
+        return Action(name=CODE_AGENT, args=(" ".join(str(action.args[0]).split()).lower().rstrip(" ."),)).text()
     if action.name in ("write", "press"):
         value = " ".join(str(action.args[0]).split())
         if action.name == "press":

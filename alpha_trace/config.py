@@ -35,6 +35,8 @@ class SearchConfig:
     dive_floor: float = -0.3  # with dive: a best new child valued at most this ends the iteration
     seed: int = 0
     oracle_stop: bool = False
+    code_agent: bool = True  # call_code_agent runs where the environment has a code surface (alpha_trace/code)
+    max_code_steps: int = 5  # code calls (one program each) per code-agent run
 
     def __post_init__(self) -> None:
         _check_int("iterations", self.iterations, 1)
@@ -45,6 +47,7 @@ class SearchConfig:
         _check_int("infeasible_depth", self.infeasible_depth, 1)
         _check_int("max_depth", self.max_depth, 1)
         _check_int("seed", self.seed, 0)
+        _check_int("max_code_steps", self.max_code_steps, 1)
         if isinstance(self.c, bool) or not isinstance(self.c, (int, float)) or self.c < 0:
             raise ConfigError("c", self.c, "a number >= 0")
         if isinstance(self.accept, bool) or not isinstance(self.accept, (int, float)) or not -1 <= self.accept <= 1:
@@ -56,7 +59,7 @@ class SearchConfig:
             raise ConfigError("backup", self.backup, f"valid values: {', '.join(BACKUPS)}")
         if self.judge not in JUDGES:
             raise ConfigError("judge", self.judge, f"valid values: {', '.join(JUDGES)}")
-        for key in ("dive", "oracle_stop"):
+        for key in ("dive", "oracle_stop", "code_agent"):
             if not isinstance(getattr(self, key), bool):
                 raise ConfigError(key, getattr(self, key), "true or false")
 

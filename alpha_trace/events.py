@@ -26,6 +26,7 @@ __all__ = [
     "LLMCalled",
     "NodeExpanded",
     "ActionExecuted",
+    "CodeExecuted",
     "NodeEvaluated",
     "ReflectionMade",
     "Backpropagated",
@@ -104,6 +105,8 @@ class RunStarted(Event):
     options: dict[str, Any]
     seed: int
     versions: dict[str, str]
+    # the environment's code surface as the planner was told it ({} : none; traces before it: none)
+    code_surface: dict[str, Any] = dataclasses.field(default_factory=dict)
 
 
 @dataclass(**_F)
@@ -167,6 +170,30 @@ class ActionExecuted(Event):
 
 
 @dataclass(**_F)
+class CodeExecuted(Event):
+    """One step of a code-agent run (alpha_trace/code): the program a ``code`` call returned and what
+    running it in the environment gave. A step whose answer only declared the job done has no program
+    (``program`` empty, ``exit_status`` None). ``stop`` is set on a run's last step: ``done``,
+    ``errors`` (the error budget), ``max_code_steps``."""
+
+    node: str  # the call_code_agent node
+    step: int
+    program: str
+    language: str  # "sim-shell", "python", "bash"
+    stdout: str
+    stderr: str
+    exit_status: int | None
+    duration_s: float
+    stdout_cut: bool = False  # output past the stated limit was dropped
+    stderr_cut: bool = False
+    limit: str = ""  # what stopped the program early: "" or the limit that did ("commands", "time")
+    obs_before: str = ""
+    obs_after: str = ""
+    stop: str = ""
+    summary: str = ""  # the agent's own account, on the step that said done
+
+
+@dataclass(**_F)
 class NodeEvaluated(Event):
     node: str  # the parent whose children were judged
     judge: str
@@ -212,7 +239,7 @@ class RunFinished(Event):
 EVENT_TYPES: dict[str, type[Event]] = {
     cls.__name__: cls
     for cls in (RunStarted, ObservationCaptured, NodeSelected, LLMCalled, NodeExpanded, ActionExecuted,
-                NodeEvaluated, ReflectionMade, Backpropagated, IterationFinished, RunFinished)
+                CodeExecuted, NodeEvaluated, ReflectionMade, Backpropagated, IterationFinished, RunFinished)
 }
 
 # Fields left out of every comparison (determinism rules): wall clock, run id, versions, options,
@@ -222,6 +249,7 @@ VOLATILE_FIELDS: dict[str, frozenset[str]] = {
     "RunStarted": frozenset({"run_id", "versions", "options"}),
     "LLMCalled": frozenset({"latency_s", "source"}),
     "ActionExecuted": frozenset({"duration_s"}),
+    "CodeExecuted": frozenset({"duration_s"}),
 }
 _VOLATILE_TOTALS = frozenset({"wall_s", "llm_latency_s", "by_source"})
 

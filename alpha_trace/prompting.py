@@ -11,7 +11,7 @@ TEMPLATE_NAMES = (
     "plan_system", "plan_user", "reflection_block", "alert_deep", "alert_infeasible",
     "ground_system", "ground_user", "narrate_system", "narrate_user",
     "judge_system", "judge_user", "judge_candidate", "independent_system", "independent_user",
-    "reflect_system", "reflect_user",
+    "reflect_system", "reflect_user", "code_system", "code_user", "code_offer", "code_none", "code_alert",
 )
 
 

@@ -28,6 +28,7 @@ class Node:
     a11y: str = ""
     facts: str = ""  # the narrator's account of the chunk's effect
     intent: str = ""  # the planned step that proposed the chunk, in the planner's words
+    code: str = ""  # a call_code_agent node's result as narration reads it (alpha_trace/code)
     children: list[str] = field(default_factory=list)
     expanded: bool = False
     terminal: bool = False  # the chunk ended in done() or fail()

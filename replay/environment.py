@@ -5,8 +5,10 @@ from __future__ import annotations
 import math
 from typing import Callable
 
+from alpha_trace.code.programs import CodeRun, CodeSurface, program_entry
 from alpha_trace.env import Environment, Observation, StepResult, TaskSpec
 from alpha_trace.search.calls import CallSkipped
+from replay.code_steps import served
 from replay.coverage import Coverage
 from replay.errors import EnvironmentMiss
 from replay.modes import OnMiss
@@ -56,6 +58,22 @@ class RecordedEnvironment:
 
     def restore(self, prefix: tuple[str, ...]) -> Observation:
         return self._goto(tuple(str(a) for a in prefix))
+
+    @property
+    def code_surface(self) -> CodeSurface | None:
+        """The code surface the recording's environment had (None for traces from before the code agent)."""
+        return self.store.code_surface
+
+    def run_code(self, program: str, language: str) -> CodeRun:
+        """A program's recorded result, by the prefix it ends; an unseen one follows ``on_miss``."""
+        prefix = self.prefix + (program_entry(language, program),)
+        rec = self.store.code.get(prefix)
+        if rec is not None and prefix in self.store and not self._live:
+            return served(rec, self._goto(prefix))
+        result = self._live_env(prefix).run_code(program, language)  # type: ignore[attr-defined]
+        self.prefix, self._live = prefix, True
+        self.coverage.environment("live")
+        return result
 
     def evaluate(self) -> float:
         if self._live and self._fallback is not None:
@@ -126,6 +144,15 @@ class CheckedEnvironment:
 
     def restore(self, prefix: tuple[str, ...]) -> Observation:
         return self._check(tuple(str(a) for a in prefix), self.env.restore(prefix))
+
+    @property
+    def code_surface(self) -> CodeSurface | None:
+        return getattr(self.env, "code_surface", None)
+
+    def run_code(self, program: str, language: str) -> CodeRun:
+        result: CodeRun = self.env.run_code(program, language)  # type: ignore[attr-defined]
+        self._check(self.prefix + (program_entry(language, program),), result.observation)
+        return result
 
     def evaluate(self) -> float:
         return float(self.env.evaluate())

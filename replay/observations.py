@@ -10,7 +10,9 @@ from dataclasses import dataclass, field
 from typing import Any, Callable
 
 from alpha_trace.env import Observation
-from alpha_trace.events import ActionExecuted, Event, ObservationCaptured, RunFinished, RunStarted
+from alpha_trace.code.programs import CodeSurface
+from alpha_trace.events import ActionExecuted, CodeExecuted, Event, ObservationCaptured, RunFinished, RunStarted
+from replay.code_steps import RecordedCode, recorded_code
 
 __all__ = ["RecordedObservation", "RecordedStep", "ObservationStore", "prefix_digest"]
 
@@ -59,6 +61,8 @@ class ObservationStore:
         self._lock = threading.Lock()
         self.observations: dict[Prefix, RecordedObservation] = {}
         self.steps: dict[Prefix, RecordedStep] = {}
+        self.code: dict[Prefix, RecordedCode] = {}  # a program's result by the prefix it ended (alpha_trace/code)
+        self.code_surface: CodeSurface | None = None
         self.conflicts = 0
         self.instruction = ""
         self.final_actions: Prefix | None = None
@@ -71,15 +75,20 @@ class ObservationStore:
             elif isinstance(event, ActionExecuted) and last is not None and last.screenshot == event.obs_after:
                 self.steps.setdefault(tuple(last.prefix), RecordedStep(reward=event.reward, done=event.done,
                                                                        info=dict(event.info)))
+            elif isinstance(event, CodeExecuted) and last is not None and last.screenshot == event.obs_after:
+                rec = recorded_code(event)
+                if rec is not None:
+                    self.code.setdefault(tuple(last.prefix), rec)
             elif isinstance(event, RunStarted):
                 self.instruction = str(event.task.get("instruction", ""))
+                self.code_surface = CodeSurface.from_dict(event.code_surface)
             elif isinstance(event, RunFinished):
                 self.final_actions, self.score = tuple(event.final_actions), event.score
 
     @classmethod
     def from_reader(cls, reader: Any) -> "ObservationStore":
         """From a ``recorder.TraceReader`` (text events now, image bytes when first served)."""
-        kinds = [ObservationCaptured, ActionExecuted, RunStarted, RunFinished]
+        kinds = [ObservationCaptured, ActionExecuted, CodeExecuted, RunStarted, RunFinished]
         return cls(reader.iter_events(kinds), reader.screenshot, trace=reader.path)
 
     def _add(self, event: ObservationCaptured) -> None:

@@ -18,7 +18,7 @@ __all__ = [
     "request_text",
 ]
 
-PURPOSES = ("plan", "ground", "narrate", "judge", "reflect")
+PURPOSES = ("plan", "ground", "narrate", "judge", "reflect", "code")
 SOURCES = ("live", "cache", "skipped")
 
 

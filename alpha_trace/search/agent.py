@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 from alpha_trace import __version__
+from alpha_trace.code.programs import surface_of
 from alpha_trace.config import RunOptions, SearchConfig
 from alpha_trace.env import Environment, TaskSpec
 from alpha_trace.events import Backpropagated, IterationFinished, NodeExpanded, NodeSelected, RunFinished, RunStarted
@@ -62,8 +63,6 @@ class AgentAlpha:
         t0 = time.perf_counter()
         log = EventLog(self.sink)
         cfg = self.config
-        log.emit(RunStarted, run_id=self.run_id, task=_task_dict(self.task), config=cfg.to_dict(),
-                 options=self.options.to_dict(), seed=cfg.seed, versions=self.versions)
         # No environment yet: a reset that fails must end the run as an error like any other failure.
         caller = Caller(self.client, cfg.seed, max_failures=self.options.max_call_failures)
         ctx = RunContext(task=self.task, config=cfg, caller=caller,
@@ -71,7 +70,13 @@ class AgentAlpha:
         self.tree = ctx.tree
         stop, error, abandoned = "budget", None, 0
         try:
-            ctx.envs = EnvPool(self.env_factory, self.options.workers, self.task, cfg.seed)
+            try:
+                ctx.envs = EnvPool(self.env_factory, self.options.workers, self.task, cfg.seed)
+                ctx.code_surface = surface_of(ctx.envs.all[0]) if ctx.envs.all else None
+            finally:  # RunStarted first, with the code surface the planner will be told (none if the reset failed)
+                log.emit(RunStarted, run_id=self.run_id, task=_task_dict(self.task), config=cfg.to_dict(),
+                         options=self.options.to_dict(), seed=cfg.seed, versions=self.versions,
+                         code_surface=ctx.code_surface.to_dict() if ctx.code_surface else {})
             root = ctx.tree.root
             obs = ctx.envs.first_observation
             assert obs is not None

@@ -35,6 +35,7 @@ SAMPLING: dict[str, dict[str, Any]] = {
     "narrate": {"temperature": 0.0, "max_tokens": 600},
     "judge": {"temperature": 0.0, "max_tokens": 300},
     "reflect": {"temperature": 0.0, "max_tokens": 500},
+    "code": {"temperature": 0.0, "max_tokens": 800},
 }
 
 

@@ -9,6 +9,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Callable, Iterator, TypeVar
 
+from alpha_trace.code.programs import CodeSurface
 from alpha_trace.config import SearchConfig
 from alpha_trace.env import Environment, Observation, TaskSpec, sha256_hex
 from alpha_trace.search.calls import Caller
@@ -57,6 +58,7 @@ class RunContext:
     log: EventLog
     workers: int
     tree: Tree = field(default_factory=Tree)
+    code_surface: CodeSurface | None = None  # the environment's (alpha_trace/code); None: it has none
     images: dict[str, bytes] = field(default_factory=dict)
     _pool: ThreadPoolExecutor | None = None
     _lock: threading.Lock = field(default_factory=threading.Lock)

@@ -40,7 +40,8 @@ def narrate(ctx: RunContext, leaf: Node, children: list[tuple[int, Node]]) -> Ca
         zoom = DerivedImage(zoom_recipe(child.screenshot, point), after[1]) if point else None
         marks = mark_recipe(leaf.screenshot, child.actions)
         marked = DerivedImage(marks, before[1]) if marks is not None else before
-        messages, images = narrate_prompt(child.actions, leaf.a11y, child.a11y, marked, after, zoom)
+        told = child.actions + ((child.code,) if child.code else ())  # a code agent's report beside its call
+        messages, images = narrate_prompt(told, leaf.a11y, child.a11y, marked, after, zoom)
         resp = ctx.caller.call(buf, purpose="narrate", node=leaf.id, sample=slot, chunk_step=0,
                                messages=messages, images=images)
         child.facts = parse_facts(resp.text)

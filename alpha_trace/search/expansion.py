@@ -7,6 +7,8 @@ import time
 from dataclasses import dataclass
 
 from alpha_trace.actions import normalise, same_function, split_actions, try_parse_action
+from alpha_trace.code import step as code_step
+from alpha_trace.code.texts import planner_section
 from alpha_trace.env import Observation
 from alpha_trace.events import ActionExecuted, Candidate, NodeExpanded, ObservationCaptured, ReflectionMade
 from alpha_trace.facts import observation_fields
@@ -66,7 +68,8 @@ def reflect(ctx: RunContext, leaf: Node) -> Guidance:
     alerts, alert_text = [], ""
     if leaf.depth > cfg.deep_alert_depth:
         alerts.append("deep_search")
-        alert_text += render("alert_deep", depth=leaf.depth, threshold=cfg.deep_alert_depth) + "\n"
+        alert_text += render("alert_deep", depth=leaf.depth, threshold=cfg.deep_alert_depth)
+        alert_text += code_step.deep_alert_hint(ctx, ctx.tree.path(leaf.id)) + "\n"
     if leaf.depth >= cfg.infeasible_depth:
         alerts.append("infeasible")
         alert_text += render("alert_infeasible", depth=leaf.depth, threshold=cfg.infeasible_depth) + "\n"
@@ -120,7 +123,8 @@ def extract_action(text: str) -> str:
 def _plan_prompt(ctx: RunContext, leaf: Node, guidance: Guidance, obs_a11y: str, obs_png: Shot,
                  pending: tuple[str, ...]) -> Prompt:
     history = history_text(ctx.tree.path(leaf.id), pending)
-    return plan_prompt(ctx.task.instruction, history, guidance.reflection, guidance.alerts_text, obs_a11y, obs_png)
+    return plan_prompt(ctx.task.instruction, history, guidance.reflection, guidance.alerts_text, obs_a11y, obs_png,
+                       code=planner_section(ctx.code_surface))
 
 
 def _plan_and_ground(ctx: RunContext, out: Output, leaf: Node, guidance: Guidance, sample: int, step: int,
@@ -189,27 +193,39 @@ def execute(ctx: RunContext, leaf: Node, admitted: list[tuple[Proposal, Node]], 
         with ctx.envs.lease() as env:
             obs = env.restore(leaf.prefix)
             actions: list[str] = []
+            path: list[str] = []  # the prefix entries from the leaf: actions, and programs the code agent ran
             action = proposal.action
             before = ctx.digest_of(obs.screenshot, obs.screenshot_sha256)  # then each step's after: hashed once
             for step in range(chunk):
                 if step > 0:
                     _plan, action = _plan_and_ground(ctx, buf, leaf, guidance, proposal.slot, step, obs.a11y_tree,
                                                      (before, obs.screenshot), tuple(actions))
+                refused = code_step.refusal(ctx, action)
+                if refused == "":  # call_code_agent: its programs run instead of a GUI step, and end the chunk
+                    ran = code_step.run_in_slot(ctx, buf, child, proposal.slot, env, action,
+                                                leaf.prefix + tuple(path), obs, before, record_observation)
+                    actions.append(action)
+                    path.extend(ran.entries)
+                    obs, before, child.code = ran.observation, ran.screenshot, ran.summary
+                    break
                 t0 = time.perf_counter()
                 result = env.step(action)
                 duration = time.perf_counter() - t0
                 actions.append(action)
+                path.append(action)
                 obs = result.observation
-                after = record_observation(ctx, buf, child.id, leaf.prefix + tuple(actions), obs)
+                after = record_observation(ctx, buf, child.id, leaf.prefix + tuple(path), obs)
                 parsed = try_parse_action(action)
-                buf.emit(ActionExecuted, node=child.id, step=step, action=action, valid=parsed is not None,
-                         obs_before=before, obs_after=after, reward=float(result.reward), done=bool(result.done),
-                         info=_jsonable(dict(result.info)), duration_s=duration)
+                info = {**dict(result.info), "invalid_action": refused} if refused else dict(result.info)
+                buf.emit(ActionExecuted, node=child.id, step=step, action=action,
+                         valid=parsed is not None and not refused, obs_before=before, obs_after=after,
+                         reward=float(result.reward), done=bool(result.done), info=_jsonable(info),
+                         duration_s=duration)
                 before = after
                 if parsed is not None and parsed.terminal:
                     break
         child.actions = tuple(actions)
-        child.prefix = leaf.prefix + child.actions
+        child.prefix = leaf.prefix + tuple(path)
         child.screenshot = before  # the last step's after
         child.a11y = obs.a11y_tree
         last = try_parse_action(actions[-1])

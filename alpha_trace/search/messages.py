@@ -41,9 +41,12 @@ def history_text(path: list[Node], pending: tuple[str, ...] = ()) -> str:
     return "\n".join(lines) if lines else "none yet"
 
 
-def plan_prompt(instruction: str, history: str, reflection: str, alerts: str, a11y: str, screenshot: Shot) -> Prompt:
+def plan_prompt(instruction: str, history: str, reflection: str, alerts: str, a11y: str, screenshot: Shot,
+                code: str = "") -> Prompt:
+    """``code``: the code-agent section (alpha_trace.code.texts.planner_section)."""
     block = render("reflection_block", reflection=reflection) + "\n" if reflection else ""
-    user = render("plan_user", instruction=instruction, history=history, reflection=block, alerts=alerts, a11y=a11y)
+    user = render("plan_user", instruction=instruction, history=history, reflection=block, alerts=alerts, a11y=a11y,
+                  code=code)
     return _with_images(render("plan_system"), user, [screenshot])
 
 

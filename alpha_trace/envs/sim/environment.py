@@ -7,10 +7,12 @@ from collections import OrderedDict
 from typing import Any
 
 from alpha_trace.a11y import format_tree
+from alpha_trace.code.programs import CodeRun, CodeSurface, program_entry, program_of
 from alpha_trace.env import Observation, StepResult, TaskSpec
 from alpha_trace.envs.sim.desktop import build_frame, place_window
 from alpha_trace.envs.sim.dispatch import apply_action
 from alpha_trace.envs.sim.render import Renderer
+from alpha_trace.envs.sim.shell import output, run_program, surface_for
 from alpha_trace.envs.sim.state import SimState, clone
 from alpha_trace.envs.sim.tasks import sim_task_definition
 from alpha_trace.envs.sim.tasks.base import SimTask
@@ -82,7 +84,7 @@ class SimEnvironment:
             start -= 1
         state = clone(self._cache[prefix[:start]]) if start else self._initial()
         for action in prefix[start:]:
-            apply_action(state, action, build_frame(state), build_frame)
+            _replay(state, action)
         self._remember(prefix, state)
         self._set(state)
         return self._observe()
@@ -90,6 +92,22 @@ class SimEnvironment:
     def close(self) -> None:
         self._cache.clear()
         self._state = self._frame = None
+
+    # -- the code surface (alpha_trace/code): the sim shell ---------------------------------------
+    @property
+    def code_surface(self) -> CodeSurface | None:
+        return surface_for(self._task.app) if self._task is not None else None
+
+    def run_code(self, program: str, language: str = "sim-shell") -> CodeRun:
+        """Run a sim-shell program on the current state; its changes show in the returned observation."""
+        state, _ = self._require()
+        result = run_program(state, str(program))
+        self._set(state)
+        stdout, out_cut = output(result.stdout)
+        stderr, err_cut = output(result.stderr)
+        return CodeRun(observation=self._observe(), stdout=stdout, stderr=stderr, exit_status=result.exit_status,
+                       stdout_cut=out_cut, stderr_cut=err_cut, limit=result.limit,
+                       extras={"entry": program_entry(language, program)})
 
     # -- native snapshots -------------------------------------------------------------------
     def snapshot(self) -> SimState:
@@ -147,3 +165,12 @@ class SimEnvironment:
         return Observation(screenshot=self._renderer.png(frame, state.pointer),
                            a11y_tree=format_tree(frame.a11y_nodes()), instruction=self._task.spec.instruction,
                            width=self.width, height=self.height, extras=extras)
+
+
+def _replay(state: SimState, entry: str) -> None:
+    """One entry of a prefix: an action, or a program the code agent ran (run again: the shell is exact)."""
+    program = program_of(entry)
+    if program is not None:
+        run_program(state, program[1])
+    else:
+        apply_action(state, entry, build_frame(state), build_frame)

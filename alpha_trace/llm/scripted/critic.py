@@ -9,7 +9,7 @@ import re
 
 from alpha_trace.a11y import A11yNode, parse_tree
 from alpha_trace.actions import try_parse_action
-from alpha_trace.llm.scripted.planner import CONFIRM_WORDS, confirm_evidence, step_evidence
+from alpha_trace.llm.scripted.planner import CONFIRM_WORDS, REPORTED, confirm_evidence, step_evidence
 from alpha_trace.llm.scripted.reading import candidate_blocks, find, history_actions, sections
 from alpha_trace.llm.scripted.skill import Skill
 from alpha_trace.llm.scripted.text import Goal, completion, focus, read_goal, relevance, tokens
@@ -63,8 +63,20 @@ def narrate(text: str, rng: random.Random, skill: Skill) -> str:
     lines = diff_lines(parse_tree(find(parts, "screen elements before")), parse_tree(find(parts, "screen elements after")))
     if lines and rng.random() < skill.narrator_miss_rate:
         lines.pop(rng.randrange(len(lines)))
+    lines = _code_report(find(parts, "actions")) + lines
     body = "\n".join(lines) if lines else "- no visible change"
     return f"(thoughts)\nI compared the two screens around the marked action.\n(answer)\n{body}\n"
+
+
+def _code_report(actions: str) -> list[str]:
+    """What a code agent said it did, as the narrator passes it on (it cannot see it on the screen)."""
+    head = next((ln for ln in actions.splitlines() if ln.startswith("code agent:")), "")
+    if not head:
+        return []
+    failed = [ln.strip() for ln in actions.splitlines() if ln.strip().startswith("program ")
+              and not ln.strip().split(":", 1)[0].endswith("exit 0")]
+    told = head.split("it reported:", 1)[1].strip() if "it reported:" in head else "nothing"
+    return [f"- {REPORTED} {told}"] + [f"- a program of the code agent failed ({ln.split(':', 1)[0]})" for ln in failed]
 
 
 def _confirms(point: tuple[int, int], before: list[A11yNode], after: list[A11yNode]) -> bool:

@@ -8,7 +8,7 @@ import time
 from dataclasses import dataclass, field
 
 from alpha_trace.llm.keys import call_key
-from alpha_trace.llm.scripted import critic, planner
+from alpha_trace.llm.scripted import coder, critic, planner
 from alpha_trace.llm.scripted.reading import user_text
 from alpha_trace.llm.scripted.skill import NOISE_MODEL_VERSION, Skill
 from alpha_trace.llm.types import LLMRequest, LLMResponse, request_text
@@ -41,6 +41,8 @@ class ScriptedModel:
             answer = critic.judge(text, rng, self.skill)
         elif request.purpose == "reflect":
             answer = critic.reflect(text, rng, self.skill)
+        elif request.purpose == "code":
+            answer = coder.code(text, rng, self.skill)
         else:
             return LLMResponse(text="", error=f"unknown purpose {request.purpose!r}", finish_reason="error")
         if self.latency_s:

@@ -13,7 +13,8 @@ from alpha_trace.llm.scripted.reading import find, history_actions, sections
 from alpha_trace.llm.scripted.skill import Skill
 from alpha_trace.llm.scripted.text import Goal, completion, focus, read_goal, relevance, tokens
 
-__all__ = ["plan", "ground", "CLICKABLE", "CONFIRM_WORDS", "confirm_evidence", "step_evidence"]
+__all__ = ["plan", "ground", "CLICKABLE", "CONFIRM_WORDS", "confirm_evidence", "step_evidence", "code_evidence",
+           "code_fits", "REPORTED"]
 
 CLICKABLE = frozenset({"push-button", "toggle-button", "menu-item", "menu", "list-item", "check-box", "radio-button",
                        "tab", "link", "combo-box", "text-field", "cell", "table-cell", "tree-item", "icon", "slider",
@@ -42,6 +43,8 @@ def step_evidence(goal: Goal, history: list[tuple[str, str, str]], in_dialog: bo
     if not history or in_dialog:
         return 0.0
     _actions, effect, intent = history[-1]
+    if _actions.startswith("call_code_agent("):
+        return code_evidence(goal, effect) / 2
     m = _QUOTED_NAME.search(intent)
     if m is None or "no visible change" in effect or not intent.startswith("Click"):
         return 0.0
@@ -60,6 +63,8 @@ def confirm_evidence(goal: Goal, history: list[tuple[str, str, str]], in_dialog:
     if not history or in_dialog:
         return 0.0
     _actions, effect, intent = history[-1]
+    if _actions.startswith("call_code_agent("):
+        return code_evidence(goal, effect)
     m = _QUOTED_NAME.search(intent)
     if m is None or "no visible change" in effect or not intent.startswith("Click the push-button ") \
             or not set(tokens(m.group(1))) & CONFIRM_WORDS:
@@ -73,6 +78,31 @@ def confirm_evidence(goal: Goal, history: list[tuple[str, str, str]], in_dialog:
             continue
         best = max(best, relevance(goal, r.group(1)))
     return 0.0 if best < 1.0 else min(1.0, best / 1.2)
+
+
+REPORTED = "the code agent reported:"
+_UNDONE = frozenset({"nothing", "could", "cannot", "not", "no", "failed", "fail"})
+
+
+def code_evidence(goal: Goal, effect: str) -> float:
+    """Belief that a code agent did the task, from what it reported (a model trusts its own agent's report
+    of a change, not of a lookup that found nothing or of a failure)."""
+    reports = [part.split(REPORTED, 1)[1] for part in effect.split("; ") if REPORTED in part]
+    if not reports or set(reports[-1].lower().replace(":", " ").split()) & _UNDONE:
+        return 0.0
+    rel = relevance(goal, reports[-1])
+    return 0.0 if rel < 1.0 else min(1.0, rel / 1.2)
+
+
+_CODE_JOB_WORDS = frozenset({"file", "folder", "document", "renam", "rename", "move", "setting", "preferenc",
+                             "option", "config", "email", "mail", "messag", "zone"})
+_FILE_NAME = re.compile(r"\.\w{2,4}$")
+
+
+def code_fits(goal: Goal, nodes: list[A11yNode]) -> bool:
+    """Whether the request or the screen shows a file, settings or mail job (what a code agent is for)."""
+    return bool(goal.words & _CODE_JOB_WORDS) or any(
+        _FILE_NAME.search(n.name) or set(tokens(n.name)) & {"setting", "preferenc"} for n in nodes if n.name)
 
 
 # Controls whose click sets something a dialog's OK then applies.
@@ -227,6 +257,10 @@ def plan(text: str, rng: random.Random, skill: Skill) -> str:
     reflection = find(parts, "reflection")
     alerts = " ".join(v for k, v in parts.items() if k.startswith("alert"))
     intents = _intent_scores(goal, nodes, history, reflection, alerts, skill)
+    if "call_code_agent" in find(parts, "code agent") and "call_code_agent" in alerts and code_fits(goal, nodes):
+        # the deep-search alert says the code agent has not been tried: hand it the whole request
+        job = " ".join(find(parts, "task").split())
+        intents.append((skill.code_alert_prior, f"Hand the job to the code agent: {job}"))
     if not intents:
         choice = "Wait for the screen to change."
     elif rng.random() < skill.distractor_rate:
@@ -251,6 +285,7 @@ def _aim(node: A11yNode, rng: random.Random, skill: Skill) -> tuple[int, int]:
     return round(node.x + node.w / 2 + rng.gauss(0, sigma)), round(node.y + node.h / 2 + rng.gauss(0, sigma))
 _TYPE = re.compile(r"Type '(.*)' into")
 _PRESS = re.compile(r"Press the key '(.*)'")
+_CODE_JOB = re.compile(r"Hand the job to the code agent: (.*)$")
 
 
 def ground(text: str, rng: random.Random, skill: Skill) -> str:
@@ -276,6 +311,8 @@ def ground(text: str, rng: random.Random, skill: Skill) -> str:
         action = f"press({m.group(1)!r})"
     elif "Scroll down" in step_line:
         action = "scroll(-5)"
+    elif (m := _CODE_JOB.search(step_line)) is not None:
+        action = f"call_code_agent({m.group(1).strip()!r})"
     elif "declare it done" in step_line:
         action = "done()"
     elif "infeasible" in step_line:

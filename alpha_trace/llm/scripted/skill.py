@@ -1,4 +1,4 @@
-"""The scripted model's skill and noise model (version 3).
+"""The scripted model's skill and noise model (version 4: version 3 plus the code agent).
 
 The model is task-agnostic: it reads only the prompt text (instruction, element lists, history,
 reflection, change reports) and draws every random choice from a generator seeded by the call's
@@ -18,6 +18,10 @@ Noise model:
   ``miss_rate`` the jitter is ``miss_px`` (a click that may land on nothing or on a neighbour).
 - narration: an exact element-list diff, except that with probability ``narrator_miss_rate`` one
   reported change is dropped.
+- the code agent (version 4): after the deep-search alert names it, on a request or screen that shows a
+  file, settings or mail job, the planner hands it the whole request (``code_alert_prior``); its
+  programs are coder.py's (look up, then act, then DONE); the narrator passes on what it reported, and
+  a report of a change named like the goal counts as the evidence a confirmed dialog does.
 - judging (comparative and independent alike): a progress score per candidate read from the same
   facts (history, change report, element lists), plus one draw of noise per call shared by the
   call's candidates (``judge_shared_sigma``) and one per candidate (``judge_item_sigma``); with
@@ -32,7 +36,7 @@ from dataclasses import dataclass
 
 __all__ = ["Skill", "NOISE_MODEL_VERSION"]
 
-NOISE_MODEL_VERSION = 3
+NOISE_MODEL_VERSION = 4
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -53,6 +57,7 @@ class Skill:
     fail_alert_prior: float = 2.5
     fail_prior: float = 0.4
     fail_min_depth: int = 6
+    code_alert_prior: float = 2.5  # the deep-search alert's advice to try the code agent (version 4)
     context_prior: float = 0.7
     keep_prior: float = 1.4
     unset_prior: float = 0.4
