@@ -10,9 +10,11 @@ from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
-from alpha_trace.actions import try_parse_action
+from alpha_trace.actions import CODE_AGENT, CODE_AGENT_ELSEWHERE, try_parse_action
+from alpha_trace.code.programs import CodeRun, CodeSurface, program_entry, program_of
 from alpha_trace.env import Observation, StepResult, TaskSpec
 from alpha_trace.envs.osworld.a11y import xml_to_a11y
+from alpha_trace.envs.osworld.code import run_on_vm, surface_for
 from alpha_trace.envs.osworld.commands import to_command
 from alpha_trace.envs.osworld.install import import_desktop_env
 from alpha_trace.envs.osworld.tasks import OSWorldTask, load_tasks
@@ -130,6 +132,18 @@ class OSWorldEnvironment:
             self._save(target)
         return last if last is not None else self._observation(self._call("observe", env._get_obs))
 
+    # -- the code surface (alpha_trace/code): DesktopEnv's controller -------------------------
+    @property
+    def code_surface(self) -> CodeSurface | None:
+        return surface_for(self._task.spec.domain) if self._task is not None else None
+
+    def run_code(self, program: str, language: str = "bash") -> CodeRun:
+        """Run a bash or Python program on the VM; the observation after it comes back with its output."""
+        self._require()
+        if self._moved:
+            self.restore(self.prefix)
+        return self._run_code(language, str(program))
+
     def close(self) -> None:
         if self._env is not None:
             env, self._env = self._env, None
@@ -157,9 +171,28 @@ class OSWorldEnvironment:
         self.history.append("reset")
         return obs
 
+    def _run_code(self, language: str, program: str) -> CodeRun:
+        env = self.desktop_env
+        self._moved = True  # a program that fails half-way may have changed the VM: the next restore rewinds
+        stdout, stderr, status, limit, out_cut, err_cut = self._call(
+            "program", lambda: run_on_vm(env.controller, program, language))
+        obs = self._call("observe", env._get_obs)
+        self.prefix += (program_entry(language, program),)
+        self._moved = False
+        self.history.append("program")
+        return CodeRun(observation=self._observation(obs), stdout=stdout, stderr=stderr, exit_status=status,
+                       stdout_cut=out_cut, stderr_cut=err_cut, limit=limit)
+
     def _step(self, action: str) -> StepResult:
         env = self.desktop_env
+        program = program_of(action)
+        if program is not None:  # a prefix entry of the code agent (restore runs it again)
+            return StepResult(observation=self._run_code(*program).observation)
         parsed = try_parse_action(action)
+        if parsed is not None and parsed.name == CODE_AGENT:  # the search's to run, never a VM command
+            obs = self._call("observe", env._get_obs)
+            self.prefix += (action,)
+            return StepResult(observation=self._observation(obs), info={"invalid_action": CODE_AGENT_ELSEWHERE})
         if parsed is None:  # nothing is sent: the VM never runs text outside the action language
             obs = self._call("observe", env._get_obs)
             self.prefix += (action,)

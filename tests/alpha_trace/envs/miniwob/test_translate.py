@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from alpha_trace.actions import ACTION_NAMES
+from alpha_trace.actions import ACTION_NAMES, read_for_environment
 from alpha_trace.envs.miniwob import instruction_of, score_of
 from alpha_trace.envs.miniwob.page import Episode
 from alpha_trace.envs.miniwob.translate import KEYS, Gesture, translate
@@ -39,8 +39,11 @@ def test_every_action_name_of_the_language_is_translated():
     samples = {"click": "click(1, 2)", "double_click": "double_click(1, 2)", "right_click": "right_click(1, 2)",
                "moveTo": "moveTo(1, 2)", "dragTo": "dragTo(1, 2)", "write": "write('a')", "press": "press('a')",
                "hotkey": "hotkey('a')", "scroll": "scroll(1)", "wait": "wait()", "done": "done()", "fail": "fail()"}
-    assert set(samples) == set(ACTION_NAMES)
-    assert {translate(text).name for text in samples.values()} == set(ACTION_NAMES)
+    # call_code_agent is the search's (the code agent), never browser input: MiniWoB++ refuses it before translating
+    assert set(samples) == set(ACTION_NAMES) - {"call_code_agent"}
+    assert {translate(text).name for text in samples.values()} == set(ACTION_NAMES) - {"call_code_agent"}
+    action, info = read_for_environment("call_code_agent('rename the file')", translate)
+    assert action is None and "call_code_agent is not offered here" in info["invalid_action"]
 
 
 @pytest.mark.parametrize("text,needle", [
