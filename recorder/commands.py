@@ -20,7 +20,7 @@ from recorder.stats import stats_dict, stats_frame
 __all__ = ["TABLES", "TABLE_FORMATS", "info_dict", "format_info", "table_frame", "write_table", "stats_frame",
            "stats_dict", "recover_file", "export_foxglove"]
 
-TABLES = ("nodes", "calls", "iterations", "selections")
+TABLES = ("nodes", "calls", "iterations", "selections", "code")
 TABLE_FORMATS = ("csv", "json", "parquet")
 
 

@@ -326,6 +326,12 @@ class TraceReader:
     def selections(self) -> pd.DataFrame:
         return frames.selections_frame(self._only(("NodeSelected",)))
 
+    def code(self) -> pd.DataFrame:
+        """The code agent's steps (``recorder.code_table``); empty for a trace without any."""
+        from recorder.code_table import code_frame
+
+        return code_frame(self._only(("CodeExecuted",)))
+
     def __repr__(self) -> str:
         return f"TraceReader({self.path!r}, schema {self.schema_version}, {len(self._layout.images)} images)"
 

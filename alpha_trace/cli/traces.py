@@ -30,7 +30,7 @@ def info(trace: Path = typer.Argument(..., help="A .mcap trace."),
 @app.command()
 def table(
     trace: Path = typer.Argument(..., help="A .mcap trace."),
-    which: str = typer.Argument(..., help="nodes, calls, iterations or selections."),
+    which: str = typer.Argument(..., help="nodes, calls, iterations, selections or code."),
     fmt: str = typer.Option("csv", "--format", help="csv, json or parquet."),
     output: Optional[Path] = typer.Option(None, "-o", "--output", help="File to write (stdout for csv/json if absent)."),
 ) -> None:
