@@ -187,6 +187,7 @@ class CodeExecuted(Event):
     stdout_cut: bool = False  # output past the stated limit was dropped
     stderr_cut: bool = False
     limit: str = ""  # what stopped the program early: "" or the limit that did ("commands", "time")
+    changed: bool | None = None  # whether the program changed the environment's state (None: cannot tell)
     obs_before: str = ""
     obs_after: str = ""
     stop: str = ""

@@ -13,7 +13,7 @@ __all__ = ["CODE_COLUMNS", "code_frame"]
 
 CODE_COLUMNS = {"iteration": "int64", "seq": "int64", "node": object, "step": "int64", "language": object,
                 "program": object, "exit_status": "float64", "stdout": object, "stderr": object,
-                "stdout_cut": bool, "stderr_cut": bool, "limit": object, "stop": object, "summary": object,
+                "stdout_cut": bool, "stderr_cut": bool, "limit": object, "changed": object, "stop": object, "summary": object,
                 "duration_s": "float64", "obs_before": object, "obs_after": object}
 
 

@@ -4,13 +4,12 @@ environment's ``run_code`` would give it (so an OSWorld trace replays its code a
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
-from alpha_trace.code.programs import CodeRun, CodeSurface, program_entry
+from alpha_trace.code.programs import CodeRun
 from alpha_trace.env import Observation
 from alpha_trace.events import CodeExecuted
 
-__all__ = ["RecordedCode", "recorded_code", "served", "entry_of"]
+__all__ = ["RecordedCode", "recorded_code", "served"]
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -23,6 +22,7 @@ class RecordedCode:
     stdout_cut: bool
     stderr_cut: bool
     limit: str
+    changed: bool | None = None
 
 
 def recorded_code(event: CodeExecuted) -> RecordedCode | None:
@@ -30,17 +30,9 @@ def recorded_code(event: CodeExecuted) -> RecordedCode | None:
     if not event.program or event.exit_status is None:
         return None
     return RecordedCode(stdout=event.stdout, stderr=event.stderr, exit_status=int(event.exit_status),
-                        stdout_cut=event.stdout_cut, stderr_cut=event.stderr_cut, limit=event.limit)
+                        stdout_cut=event.stdout_cut, stderr_cut=event.stderr_cut, limit=event.limit, changed=event.changed)
 
 
 def served(rec: RecordedCode, observation: Observation) -> CodeRun:
     return CodeRun(observation=observation, stdout=rec.stdout, stderr=rec.stderr, exit_status=rec.exit_status,
-                   stdout_cut=rec.stdout_cut, stderr_cut=rec.stderr_cut, limit=rec.limit)
-
-
-def entry_of(program: str, language: str) -> str:
-    return program_entry(language, program)
-
-
-def surface(data: Any) -> CodeSurface | None:
-    return CodeSurface.from_dict(data if isinstance(data, dict) else None)
+                   stdout_cut=rec.stdout_cut, stderr_cut=rec.stderr_cut, limit=rec.limit, changed=rec.changed)

@@ -9,6 +9,7 @@ from typing import Any
 
 from alpha_trace.actions import same_function
 from alpha_trace.events import Event, LLMCalled, NodeExpanded
+from viz.code_findings import CODE_FINDING_KINDS, code_agent
 from viz.state import ROOT, NodeView, TreeState
 
 __all__ = ["Finding", "HIGH_VALUE", "MAX_LISTED", "FINDING_KINDS", "DETECTORS", "detect"]
@@ -245,10 +246,10 @@ def errors(state: TreeState, events: Sequence[Event]) -> list[Finding]:
 
 DETECTORS: tuple[Callable[[TreeState, Sequence[Event]], list[Finding]], ...] = (
     errors, judge_disagreement, no_accepted_terminal, ineffective_actions, repeats_and_loops, shallow_search, alerts,
-    duplicate_expansions, replay_coverage)
+    duplicate_expansions, replay_coverage, code_agent)
 FINDING_KINDS = ("run_error", "invalid_action", "judge_error", "llm_error", "judge_overrated", "judge_underrated",
                  "no_accepted_terminal", "ineffective_action", "repeated_action", "loop", "shallow_search", "alert",
-                 "mostly_duplicates", "cache_miss", "skipped_call", "abandoned")
+                 "mostly_duplicates", "cache_miss", "skipped_call", "abandoned", *CODE_FINDING_KINDS)
 
 
 def detect(state: TreeState, events: Sequence[Event]) -> tuple[Finding, ...]:

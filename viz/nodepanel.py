@@ -17,8 +17,10 @@ from typing import Any
 import numpy as np
 import rerun as rr
 
-from alpha_trace.events import (Event, LLMCalled, NodeEvaluated, NodeExpanded, NodeSelected, ReflectionMade)
+from alpha_trace.events import (CodeExecuted, Event, LLMCalled, NodeEvaluated, NodeExpanded, NodeSelected,
+                                ReflectionMade)
 from viz import documents as docs
+from viz.code_panel import code_section
 from viz.entities import (NODE_DRAGS, NODE_EXPANSION, NODE_MARKS, NODE_PROPOSAL, NODE_SCREEN, NODE_STATS,
                           NODE_SUMMARY, NODE_TIMELINE)
 from viz.overlays import LINE_RADIUS, action_marks
@@ -112,11 +114,16 @@ class NodePanels:
         self.systems: dict[str, str] = {}
         self.seen = docs.Shown()
         self.children: dict[str, list[str]] = {}  # node -> its admitted children, in slot order
+        self._code: dict[str, list[CodeExecuted]] = {}  # a call_code_agent node -> its code-agent steps
 
     # ---- collecting ----------------------------------------------------------------------
     def observe(self, event: Event) -> None:
         kind = type(event)
-        if kind is LLMCalled:
+        if kind is CodeExecuted:
+            self._code.setdefault(event.node, []).append(event)
+        elif kind is LLMCalled and event.purpose == "code":
+            return  # the code agent's calls belong to its node's run, shown with its steps, not to an expansion
+        elif kind is LLMCalled:
             if event.purpose not in self.systems:
                 self.systems.update(docs.system_prompts([event]))
             self._open.setdefault(event.node, _Expansion([])).calls.append(event)
@@ -205,6 +212,8 @@ class NodePanels:
         lines += ["", self._judged.get(node.id, "## Judge\n\nnot judged"), "",
                   self._planned.get(node.id, "## Reflection it was planned under\n\nnone"), "",
                   "## Narrator's facts", "", docs.fenced(self._facts[node.id]) if node.id in self._facts else "none"]
+        if node.id in self._code:
+            lines += ["", code_section(self._code[node.id])]
         return "\n".join(lines) + "\n"
 
     def stats(self, node: NodeView, k: int) -> str:

@@ -109,7 +109,8 @@ class TreeState:
         elif kind is ActionExecuted:
             node = self.nodes[event.node]
             node.invalid = node.invalid or not event.valid
-            if event.obs_before and event.obs_before == event.obs_after:
+            # a code-agent run may change what the screen does not show: code_no_change judges it instead
+            if event.obs_before and event.obs_before == event.obs_after and "code_agent" not in event.info:
                 node.ineffective_steps.append(event.step)
         elif kind is NodeEvaluated:
             for i, child in enumerate(event.children[:len(event.scores)]):

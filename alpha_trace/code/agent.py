@@ -83,6 +83,7 @@ def run_code_agent(*, instruction: str, task: str, surface: CodeSurface, env: An
              stderr=stderr, exit_status=run.exit_status if run else None, duration_s=duration,
              stdout_cut=out_cut or (run.stdout_cut if run else False),
              stderr_cut=err_cut or (run.stderr_cut if run else False), limit=run.limit if run else "",
+             changed=run.changed if run else None,
              obs_before=before, obs_after=digest, stop=stop, summary=summary)
         history.append(step_text(step, answer.language, answer.program, run.exit_status if run else None,
                                  stdout, stderr, run.limit if run else ""))

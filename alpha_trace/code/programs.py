@@ -61,6 +61,7 @@ class CodeRun:
     stdout_cut: bool = False
     stderr_cut: bool = False
     limit: str = ""  # "" or the limit that stopped the program ("commands", "time", "size")
+    changed: bool | None = None  # whether the program changed the environment's state (None: cannot tell)
     extras: Mapping[str, Any] = field(default_factory=dict)
 
 

@@ -202,7 +202,7 @@ def execute(ctx: RunContext, leaf: Node, admitted: list[tuple[Proposal, Node]], 
                                                      (before, obs.screenshot), tuple(actions))
                 refused = code_step.refusal(ctx, action)
                 if refused == "":  # call_code_agent: its programs run instead of a GUI step, and end the chunk
-                    ran = code_step.run_in_slot(ctx, buf, child, proposal.slot, env, action,
+                    ran = code_step.run_in_slot(ctx, buf, child, proposal.slot, step, env, action,
                                                 leaf.prefix + tuple(path), obs, before, record_observation)
                     actions.append(action)
                     path.extend(ran.entries)

@@ -139,3 +139,42 @@ def test_phi_merges_code_agent_calls_by_their_instruction_text() -> None:
     _r, events, _a = _run(RENAME, SearchConfig(iterations=1, expansion=2), Twice(("ls",)))
     expanded = next(e for e in events if isinstance(e, NodeExpanded))
     assert [(c.child, c.duplicate_of) for c in expanded.candidates] == [("1.1", None), (None, 0)]
+
+
+def test_explain_reports_failed_programs_a_spent_budget_and_a_run_that_changed_nothing() -> None:
+    from viz.explain import explain_events
+
+    _r, failing, _a = _run(RENAME, SearchConfig(iterations=1, expansion=1),
+                           Coder(("rm ~/Documents", "cat /etc/passwd", "ls ~/Nowhere")))
+    found = {f.kind: f for f in explain_events(failing).findings}
+    assert found["code_error"].nodes == ("1.1",) and "3 program(s) of the code agent failed" in found["code_error"].detail
+    assert "1.1 step 0 exit 2: rm: unknown command" in found["code_error"].detail
+    assert "too many failed programs" in found["code_budget"].detail
+    assert found["code_no_change"].nodes == ("1.1",)
+    _r, looking, _a = _run(RENAME, SearchConfig(iterations=1, expansion=1, max_code_steps=2), Coder(("ls", "ls", "ls")))
+    found = {f.kind: f for f in explain_events(looking).findings}
+    assert "code_error" not in found and "max_code_steps reached" in found["code_budget"].detail
+    assert "changed nothing at 1.1" in found["code_no_change"].detail
+    _r, renaming, _a = _run(RENAME, SearchConfig(iterations=1, expansion=1),
+                            Coder(("rename ~/Documents/report-draft.txt report-final.txt",)))
+    kinds = {f.kind for f in explain_events(renaming).findings}
+    assert not kinds & {"code_error", "code_budget", "code_no_change", "ineffective_action"}
+
+
+def test_the_node_panel_shows_the_programs_and_their_outputs() -> None:
+    from viz.nodepanel import NodePanels, node_indexes
+    from viz.state import TreeState
+
+    _r, events, _a = _run(RENAME, SearchConfig(iterations=1, expansion=1), Coder(("find report", "cat /etc/passwd")))
+    state, panels = TreeState(), NodePanels()
+    for e in events:
+        state.apply(e)
+        panels.observe(e)
+    index = node_indexes(state)
+    text = panels.summary(state.nodes["1.1"], index["1.1"], state, index)
+    assert f"- action: `{JOB}`" in text
+    assert "## Code agent: 2 program(s) in 3 step(s), stopped: it said done" in text
+    assert "```sim-shell\nfind report\n```\nexit status **0** — changed nothing" in text
+    assert "~/Documents/report-draft.txt" in text and "exit status **2**" in text
+    assert "is outside the desktop's file tree" in text
+    assert "## Code agent" not in panels.summary(state.nodes["1"], index["1"], state, index)

@@ -101,13 +101,14 @@ class SimEnvironment:
     def run_code(self, program: str, language: str = "sim-shell") -> CodeRun:
         """Run a sim-shell program on the current state; its changes show in the returned observation."""
         state, _ = self._require()
+        values = clone(state).v  # to tell whether the program changed anything at all
         result = run_program(state, str(program))
         self._set(state)
         stdout, out_cut = output(result.stdout)
         stderr, err_cut = output(result.stderr)
         return CodeRun(observation=self._observe(), stdout=stdout, stderr=stderr, exit_status=result.exit_status,
                        stdout_cut=out_cut, stderr_cut=err_cut, limit=result.limit,
-                       extras={"entry": program_entry(language, program)})
+                       changed=state.v != values, extras={"entry": program_entry(language, program)})
 
     # -- native snapshots -------------------------------------------------------------------
     def snapshot(self) -> SimState:
