@@ -40,6 +40,10 @@ RUNS: dict[str, str] = {
                                             "--judge independent --backup mean --set max_depth=3",
     "writer-landscape-dive": "sim/writer/landscape-page --seed 0 --iterations 4 --expansion 3 --chunk 1 "
                              "--judge comparative --backup max --set max_depth=8 --set dive=true --set dive_floor=-0.3",
+    # solved through the code agent: the deep-search alert (from depth 3) advises it, its programs rename the file
+    "files-rename-code-agent": "sim/files/rename-report --seed 0 --iterations 10 --expansion 3 --chunk 1 "
+                               "--judge comparative --backup max --set max_depth=6 --set deep_alert_depth=2 "
+                               "--set code_agent=true --set max_code_steps=5",
 }
 
 

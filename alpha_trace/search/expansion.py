@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from alpha_trace.actions import normalise, same_function, split_actions, try_parse_action
 from alpha_trace.code import step as code_step
 from alpha_trace.code.texts import planner_section
-from alpha_trace.env import Observation
+from alpha_trace.env import Observation, StepResult
 from alpha_trace.events import ActionExecuted, Candidate, NodeExpanded, ObservationCaptured, ReflectionMade
 from alpha_trace.facts import observation_fields
 from alpha_trace.prompting import render
@@ -209,17 +209,17 @@ def execute(ctx: RunContext, leaf: Node, admitted: list[tuple[Proposal, Node]], 
                     obs, before, child.code = ran.observation, ran.screenshot, ran.summary
                     break
                 t0 = time.perf_counter()
-                result = env.step(action)
+                # a refused call_code_agent changes nothing, so no environment is asked (a replay has no step for it)
+                result = StepResult(observation=obs, info={"invalid_action": refused}) if refused else env.step(action)
                 duration = time.perf_counter() - t0
                 actions.append(action)
                 path.append(action)
                 obs = result.observation
                 after = record_observation(ctx, buf, child.id, leaf.prefix + tuple(path), obs)
                 parsed = try_parse_action(action)
-                info = {**dict(result.info), "invalid_action": refused} if refused else dict(result.info)
                 buf.emit(ActionExecuted, node=child.id, step=step, action=action,
                          valid=parsed is not None and not refused, obs_before=before, obs_after=after,
-                         reward=float(result.reward), done=bool(result.done), info=_jsonable(info),
+                         reward=float(result.reward), done=bool(result.done), info=_jsonable(dict(result.info)),
                          duration_s=duration)
                 before = after
                 if parsed is not None and parsed.terminal:
