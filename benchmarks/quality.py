@@ -1,15 +1,13 @@
 """The search-quality report: the sim suite over the paper's ablation grid, and full against greedy on MiniWoB++.
 
     PYTHONPATH=. .venv/bin/python -m benchmarks.quality [--seeds 3] [--workers 2] [--executor local|ray]
-                                                        [--miniwob [--no-sim]] [--report-only]
-                                                        [--out runs/quality] [--docs docs]
+                        [--miniwob [--no-sim]] [--report-only] [--out runs/quality] [--docs docs]
 
-Every run is a job of a ``--live`` sweep (the scripted model on the sim suite; full and greedy on the
-MiniWoB++ tasks in headless Chromium), written to ``runs/quality/*.parquet`` as it finishes. The whole
-report takes hours on two cores: interrupt it (Ctrl-C) whenever you like and run the same command again,
-in this session or a later one, and it goes on where it stopped. After every call (and on an
-interrupt) it rewrites ``docs/quality.md`` and the plots in ``docs/quality/`` from the runs finished so
-far; ``--report-only`` only rewrites them. The targets are counted over (task, seed) pairs.
+Every run is a job of a ``--live`` sweep (the scripted model on the sim suite; full and greedy on the MiniWoB++
+tasks in headless Chromium), written to ``runs/quality/*.parquet`` as it finishes. Interrupt it (Ctrl-C) whenever
+you like and run the same command again, in this session or a later one, and it goes on where it stopped. After
+every call (and on an interrupt) it rewrites ``docs/quality.md`` and the plots in ``docs/quality/`` from the runs
+finished so far; ``--report-only`` only rewrites them. The targets are counted over (task, seed) pairs.
 """
 
 from __future__ import annotations
@@ -23,6 +21,8 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
+
+from benchmarks.quality_code import CODE_VARIANTS, code_agent_lines
 
 __all__ = ["Grid", "PAPER", "TINY", "MINIWOB_MIN_TASKS", "MINIWOB_TASKS", "run_report", "targets", "write_report", "main"]
 
@@ -67,7 +67,7 @@ class Grid:
 # "dive" is the first versions' iteration (expand on down the best new child), for comparison only
 PAPER = Grid(full={"iterations": 20, "expansion": 5, "chunk": 1, "backup": "max", "judge": "comparative"},
              variants={"greedy": {"expansion": 1}, "mean backup": {"backup": "mean"},
-                       "independent judge": {"judge": "independent"}, "dive": {"dive": True}},
+                       "independent judge": {"judge": "independent"}, "dive": {"dive": True}, **CODE_VARIANTS},
              axes={"expansion": (1, 3, 5, 8), "iterations": (5, 10, 20, 40), "chunk": (1, 3, 5)})
 TINY = Grid(full={"iterations": 4, "expansion": 2, "chunk": 1, "backup": "max", "judge": "comparative", "max_depth": 4},
             variants={"greedy": {"expansion": 1}, "mean backup": {"backup": "mean"},
@@ -234,7 +234,7 @@ def write_report(sim: pd.DataFrame, grid: Grid, docs: Path, *, expected_sim: int
         lines += _infeasible(sim)
         cells = cell_table(sim, base="full")
         cells.insert(1, "config", [_describe(c, grid) for c in cells["cell"]])
-        lines += ["", "## Success per cell", "", "Success rate in %, delta in points against full; means per run.", "",
+        lines += ["", *code_agent_lines(sim), "## Success per cell", "", "Success rate in %, delta in points against full; means per run.", "",
                   _md(cells[["cell", "config", "runs", "successes", "success_rate", "delta", "nodes", "calls", "depth",
                              "wall_s"]], {"success_rate": ".1f", "delta": "+.1f", "nodes": ".1f", "calls": ".0f",
                                           "depth": ".1f", "wall_s": ".1f"}),

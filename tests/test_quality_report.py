@@ -17,7 +17,9 @@ def test_the_paper_grid_has_every_cell_of_the_issue():
     cells = {c.name: c.settings for c in PAPER.cells()}
     assert list(cells)[:4] == ["full", "greedy", "mean backup", "independent judge"]
     assert set(cells) == {"full", "greedy", "mean backup", "independent judge", "dive", "K=3", "K=8",  # K=1 is greedy
-                          "iterations=5", "iterations=10", "iterations=40", "chunk=3", "chunk=5"}
+                          "iterations=5", "iterations=10", "iterations=40", "chunk=3", "chunk=5",
+                          "without code agent", "greedy without code agent"}
+    assert cells["without code agent"] == {**cells["full"], "code_agent": "false"}
     assert cells["full"] == {"iterations": "20", "expansion": "5", "chunk": "1", "backup": "max",
                              "judge": "comparative"}
     assert cells["greedy"] == {**cells["full"], "expansion": "1"}  # one chain at full's budget
@@ -74,3 +76,18 @@ def test_a_part_of_the_report_made_by_two_code_versions_says_so():
     assert _versions_warning(pd.DataFrame({"agent": ["a1", "a1"]}), "miniwob") == []
     (line, blank) = _versions_warning(pd.DataFrame({"agent": ["a1", "b2", None]}), "miniwob")
     assert "2 versions" in line and "a1, b2" in line and "runs/quality/miniwob.parquet" in line and blank == ""
+
+
+def test_the_code_agent_section_is_made_from_its_cells_and_replaces_its_old_self():
+    from benchmarks.quality_code import BEGIN, END, code_agent_lines, insert_section
+
+    frame = pd.DataFrame({"cell": ["full", "full", "without code agent", "without code agent"],
+                          "success": [True, False, False, False], "depth": [3, 5, 4, 4], "calls": [10, 20, 30, 40]})
+    lines = code_agent_lines(frame, note="measured here")
+    assert "| full | 2 | 1 | 50.0 | 4.0 | 15 |" in lines and "| without code agent | 2 | 0 | 0.0 | 4.0 | 35 |" in lines
+    assert code_agent_lines(frame[frame["cell"] == "full"]) == []  # no code-agent cell: no section
+    page = "# Search quality\n\n## Targets\n\n## Success per cell\n\nrows\n"
+    once = insert_section(page, lines)
+    assert once.index(BEGIN) < once.index("## Success per cell") and once.count(BEGIN) == 1
+    again = insert_section(once, code_agent_lines(frame, note="measured again"))
+    assert again.count(BEGIN) == again.count(END) == 1 and "measured again" in again and "measured here" not in again

@@ -115,7 +115,7 @@ def code(text: str, rng: random.Random, skill: Skill) -> str:
     if status is None or status != 0:
         return f"DONE: the job could not be done: {(err or 'no program ran').splitlines()[0]}"
     if len(steps) >= 2:  # the lookup, then the change: report what the change printed
-        return f"DONE: {out.splitlines()[0] if out else 'the program ran'}"
+        return f"DONE: {', then '.join(ln.strip() for ln in out.splitlines() if ln.strip()) or 'the program ran'}"
     if out.startswith("(nothing named like") or out == "(no messages)":
         return f"DONE: nothing matches: {out.strip('()')}"
     action = (_act_on_mail(goal, out) if program.startswith("mail ") else

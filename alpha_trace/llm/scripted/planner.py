@@ -44,7 +44,7 @@ def step_evidence(goal: Goal, history: list[tuple[str, str, str]], in_dialog: bo
         return 0.0
     _actions, effect, intent = history[-1]
     if _actions.startswith("call_code_agent("):
-        return code_evidence(goal, effect) / 2
+        return code_evidence(goal, effect)
     m = _QUOTED_NAME.search(intent)
     if m is None or "no visible change" in effect or not intent.startswith("Click"):
         return 0.0
