@@ -2,22 +2,31 @@
 
 from __future__ import annotations
 
-import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 from alpha_trace.events import LLMCalled, NodeEvaluated, NodeExpanded, ReflectionMade, RunFinished, RunStarted
 
-__all__ = ["fenced", "cell", "run_doc", "calls_doc", "expansion_doc", "system_prompts", "MIN_REPEAT", "Shown"]
+__all__ = ["fenced", "cell", "run_doc", "calls_doc", "expansion_doc", "system_prompts", "MIN_REPEAT", "Shown",
+           "TextIndex"]
 
-_TICKS = re.compile(r"`{3,}")
+def _longest_ticks(text: str) -> int:
+    """The longest run of three or more backticks in ``text`` (2 when there is none), found with
+    ``str.find`` (prompts run to tens of kB; a regular expression walks every character)."""
+    longest, at, size = 2, text.find("```"), len(text)
+    while at >= 0:
+        end = at + 3
+        while end < size and text[end] == "`":
+            end += 1
+        longest = max(longest, end - at)
+        at = text.find("```", end)
+    return longest
 
 
 def fenced(text: str, info: str = "text") -> str:
     """A fenced code block longer than any backtick run inside ``text``."""
-    longest = max((len(m) for m in _TICKS.findall(text)), default=2) if "```" in text else 2
-    fence = "`" * (longest + 1)
+    fence = "`" * (_longest_ticks(text) + 1)
     return f"{fence}{info}\n{text.rstrip()}\n{fence}"
 
 
@@ -70,23 +79,55 @@ def _texts(message: Mapping[str, Any]) -> str:
     return "\n".join(p.get("text", "") for p in content or () if isinstance(p, dict) and p.get("type") == "text")
 
 
-def _images(message: Mapping[str, Any]) -> list[str]:
-    """The message's images as short labels: a screenshot by hash, a derived one (the narrator's marked
-    screenshot or zoom crop, kept as a recipe) by its operation and source hash."""
+def _content(message: Mapping[str, Any]) -> tuple[str, list[str]]:
+    """A message's text parts joined (``_texts``) and its images as short labels: a screenshot by hash,
+    a derived one (the narrator's marked screenshot or zoom crop, kept as a recipe) by its operation
+    and source hash."""
     content = message.get("content")
-    out = []
-    for p in content if isinstance(content, list) else ():
-        if not isinstance(p, dict) or p.get("type") != "image":
+    if isinstance(content, str):
+        return content, []
+    texts, out, listed = [], [], isinstance(content, list)
+    for p in content or ():
+        if not isinstance(p, dict):
             continue
-        derived = p.get("derived")
-        if isinstance(derived, dict) and isinstance(derived.get("from"), str):
-            out.append(f"{derived.get('op')} of {derived['from'][:12]}")
-        elif isinstance(p.get("sha256"), str):
-            out.append(p["sha256"][:12])
-    return out
+        kind = p.get("type")
+        if kind == "text":
+            texts.append(p.get("text", ""))
+        elif kind == "image" and listed:
+            derived = p.get("derived")
+            if isinstance(derived, dict) and isinstance(derived.get("from"), str):
+                out.append(f"{derived.get('op')} of {derived['from'][:12]}")
+            elif isinstance(p.get("sha256"), str):
+                out.append(p["sha256"][:12])
+    return "\n".join(texts), out
 
 
 MIN_REPEAT = 160  # a prompt or prompt section at least this long is shown once, then referred to
+
+
+class TextIndex:
+    """Long texts seen so far, each with a value, looked up without hashing a whole text (a prompt runs
+    to tens of kB and most are looked up once): by length and both ends, then compared in full."""
+
+    __slots__ = ("_by_key",)
+    _END = 48
+
+    def __init__(self) -> None:
+        self._by_key: dict[tuple[int, str, str], list[tuple[str, Any]]] = {}
+
+    def get(self, text: str) -> Any:
+        """The value kept for ``text``, or None."""
+        for seen, value in self._by_key.get((len(text), text[:self._END], text[-self._END:]), ()):
+            if seen == text:
+                return value
+        return None
+
+    def put(self, text: str, value: Any) -> None:
+        """Keep ``value`` for ``text`` (not seen before)."""
+        self._by_key.setdefault((len(text), text[:self._END], text[-self._END:]), []).append((text, value))
+
+    def __len__(self) -> int:
+        return sum(map(len, self._by_key.values()))
 
 
 @dataclass(slots=True)
@@ -96,11 +137,11 @@ class Shown:
     the reflection, the plans, the narrations and the judge all repeat). A later occurrence is shown
     as a reference to that place: a document's entity path and the heading of the call in it."""
 
-    prompts: dict[str, str] = field(default_factory=dict)
-    sections: dict[str, tuple[str, str]] = field(default_factory=dict)  # body -> (its heading, place)
+    prompts: TextIndex = field(default_factory=TextIndex)  # prompt -> place
+    sections: TextIndex = field(default_factory=TextIndex)  # body -> (its heading, place)
 
 
-def _sections(text: str, where: str, seen: dict[str, tuple[str, str]]) -> str:
+def _sections(text: str, where: str, seen: TextIndex) -> str:
     """The prompt with every long section ("## ..." to the next) already shown replaced by a reference
     to where it was shown. ``seen`` maps a section's body to its heading there and that place."""
     if len(text) < MIN_REPEAT:
@@ -116,7 +157,7 @@ def _sections(text: str, where: str, seen: dict[str, tuple[str, str]]) -> str:
                 out.append(f"{head} — same as in {first[1]}\n" if first[0] == name else
                            f"{head} — same as “{first[0]}” in {first[1]}\n")
                 continue
-            seen[body] = (name, where)
+            seen.put(body, (name, where))
         out.append(part)
     return "\n## ".join(out)
 
@@ -135,8 +176,9 @@ def _call(call: LLMCalled, systems: Mapping[str, str], shown: Shown, doc: str) -
         if m.get("role") == "system":
             system.append(_texts(m))
         else:
-            user.append(_texts(m))
-            images += _images(m)
+            text, shown_images = _content(m)
+            user.append(text)
+            images += shown_images
     system_text = "\n".join(system)
     if system_text and systems.get(call.purpose) != system_text:
         parts += ["**system**", fenced(system_text)]
@@ -145,7 +187,7 @@ def _call(call: LLMCalled, systems: Mapping[str, str], shown: Shown, doc: str) -
     first = shown.prompts.get(prompt) if len(prompt) >= MIN_REPEAT else None  # a short one: shown again
     if first is None:
         if len(prompt) >= MIN_REPEAT:
-            shown.prompts[prompt] = place
+            shown.prompts.put(prompt, place)
         parts += ["**prompt**", fenced(_sections(prompt, place, shown.sections))]
     else:  # the same prompt as an earlier call: the K samples of a plan or a ground step
         parts.append(f"**prompt** — same as in {first}")

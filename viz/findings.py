@@ -9,7 +9,7 @@ from typing import Any
 
 from alpha_trace.actions import same_function
 from alpha_trace.events import Event, LLMCalled, NodeExpanded
-from viz.code_findings import CODE_FINDING_KINDS, code_agent
+from viz.code_findings import CODE_FINDING_KINDS, code_agent_findings
 from viz.state import ROOT, NodeView, TreeState
 
 __all__ = ["Finding", "HIGH_VALUE", "MAX_LISTED", "FINDING_KINDS", "DETECTORS", "detect"]
@@ -242,6 +242,11 @@ def errors(state: TreeState, events: Sequence[Event]) -> list[Finding]:
     if f is not None and f.outcome == "error":
         out.append(Finding(kind="run_error", nodes=(ROOT,), detail=f"the run ended in an error: {f.error}"))
     return out
+
+
+def code_agent(state: TreeState, events: Sequence[Event]) -> list[Finding]:
+    """Failed programs, a spent step or error budget, and code-agent runs that changed nothing."""
+    return [Finding(kind=k, nodes=n, detail=d) for k, n, d in code_agent_findings(state, events)]
 
 
 DETECTORS: tuple[Callable[[TreeState, Sequence[Event]], list[Finding]], ...] = (

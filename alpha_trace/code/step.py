@@ -10,7 +10,6 @@ from alpha_trace.actions import CODE_AGENT, CODE_AGENT_ELSEWHERE, try_parse_acti
 from alpha_trace.code.agent import CodeAgentResult, run_code_agent
 from alpha_trace.code.texts import alert_hint
 from alpha_trace.env import Observation
-from alpha_trace.events import ActionExecuted
 from alpha_trace.search.context import RunContext
 from alpha_trace.tree import Node
 
@@ -49,10 +48,9 @@ def run_in_slot(ctx: RunContext, buf: Any, child: Node, slot: int, step: int, en
                             observe=lambda p, obs: observe(ctx, buf, child.id, p, obs))
     if not result.entries:  # no program ran: the node's screen is the one it started from
         observe(ctx, buf, child.id, prefix, result.observation)
-    buf.emit(ActionExecuted, node=child.id, step=step, action=action, valid=True, obs_before=screenshot,
-             obs_after=result.screenshot, reward=0.0, done=False,
-             info={"code_agent": {"programs": len(result.entries), "steps": result.steps, "stop": result.stop}},
-             duration_s=time.perf_counter() - t0)
+    buf.executed(child.id, step, action, valid=True, obs_before=screenshot, obs_after=result.screenshot,
+                 info={"code_agent": {"programs": len(result.entries), "steps": result.steps, "stop": result.stop}},
+                 duration_s=time.perf_counter() - t0)
     return result
 
 
