@@ -178,3 +178,10 @@ def test_the_node_panel_shows_the_programs_and_their_outputs() -> None:
     assert "~/Documents/report-draft.txt" in text and "exit status **2**" in text
     assert "is outside the desktop's file tree" in text
     assert "## Code agent" not in panels.summary(state.nodes["1"], index["1"], state, index)
+
+
+def test_a_long_or_loud_program_is_cut_and_the_cut_is_recorded() -> None:
+    _r, events, _a = _run(RENAME, SearchConfig(iterations=1, expansion=1), Coder(("help\n" * 40, "ls\n" * 150)))
+    loud, long = [e for e in events if isinstance(e, CodeExecuted)][:2]
+    assert loud.stdout_cut and loud.exit_status == 0 and loud.stdout.endswith("character limit]")
+    assert (long.limit, long.exit_status) == ("commands", 1) and "stopped after 100 commands" in long.stderr
