@@ -185,3 +185,12 @@ def test_a_long_or_loud_program_is_cut_and_the_cut_is_recorded() -> None:
     loud, long = [e for e in events if isinstance(e, CodeExecuted)][:2]
     assert loud.stdout_cut and loud.exit_status == 0 and loud.stdout.endswith("character limit]")
     assert (long.limit, long.exit_status) == ("commands", 1) and "stopped after 100 commands" in long.stderr
+
+
+def test_miniwob_offers_no_code_surface_and_the_grounder_is_told_of_the_call() -> None:
+    from alpha_trace.code.programs import surface_of
+    from alpha_trace.envs.miniwob.environment import MiniWoBEnvironment
+    from alpha_trace.prompting import render
+
+    assert surface_of(MiniWoBEnvironment.__new__(MiniWoBEnvironment)) is None  # the planner is told there is none
+    assert "call_code_agent('job') when the planned step hands a job to the code agent" in render("ground_system")
