@@ -37,9 +37,9 @@ def run_in_slot(ctx: RunContext, buf: Any, child: Node, slot: int, step: int, en
     assert ctx.code_surface is not None
     instruction = str(try_parse_action(action).args[0])  # type: ignore[union-attr]
 
-    def call(step: int, messages: tuple[dict[str, Any], ...]) -> Any:
-        return ctx.caller.call(buf, purpose="code", node=child.id, sample=slot, chunk_step=step, messages=messages,
-                               images={})
+    def call(code_step: int, messages: tuple[dict[str, Any], ...]) -> Any:  # the code step is its chunk_step
+        return ctx.caller.call(buf, purpose="code", node=child.id, sample=slot, chunk_step=code_step,
+                               messages=messages, images={})
 
     t0 = time.perf_counter()
     result = run_code_agent(instruction=instruction, task=ctx.task.instruction, surface=ctx.code_surface, env=env,
