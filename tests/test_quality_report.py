@@ -39,7 +39,9 @@ def test_tiny_report_runs_resumes_and_writes_tables_and_plots(tmp_path, capsys):
     for task in rows["task"].unique():
         greedy, full = by.loc[(task, "greedy")], by.loc[(task, "full")]
         assert greedy["nodes"] >= 2  # a reactive agent, not a single click
-        assert full["nodes"] > greedy["nodes"] and full["calls"] > greedy["calls"]
+        # full asks K=2 at every expansion; its second sample may repeat the first (φ merges it), so its tree
+        # need not be larger than the chain's (sim/chrome/clear-cookies-keep-history, seed 0, noise model v4)
+        assert full["nodes"] >= greedy["nodes"] and full["calls"] > greedy["calls"]
 
     report = (docs / "quality.md").read_text()
     for heading in ("## Targets", "## Success per cell", "## Success per domain", "## Hyperparameters",
