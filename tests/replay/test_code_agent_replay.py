@@ -58,3 +58,17 @@ def test_table_code_lists_the_steps_and_an_old_trace_still_reads(tmp_path: Path)
                  ["view", str(OLD), "--save", str(tmp_path / "old.rrd")]):
         done = runner.invoke(app, argv)
         assert done.exit_code == 0, (argv, done.output)
+
+
+def test_a_sweep_ablates_the_code_agent_from_cache(tmp_path: Path) -> None:
+    import pandas as pd
+
+    out = tmp_path / "code.parquet"
+    done = CliRunner().invoke(app, ["sweep", str(GOLDEN), "--grid", "code_agent=true,false", "--on-miss", "skip",
+                                    "-o", str(out), "-q"])
+    assert done.exit_code == 0, done.output
+    rows = pd.read_parquet(out).set_index("cell")
+    on, off = rows.loc["code_agent=true"], rows.loc["code_agent=false"]
+    assert (bool(on["code_agent"]), bool(off["code_agent"])) == (True, False)
+    assert on["outcome"] == "success" and on["skipped"] == 0 and on["live"] == 0  # the recording, from cache
+    assert off["live"] == 0 and off["cached"] > 0 and off["calls"] < on["calls"]  # no code calls; no live model
