@@ -10,8 +10,10 @@ from alpha_trace.code.programs import CodeSurface
 from alpha_trace.llm.types import message
 from alpha_trace.prompting import render
 
-__all__ = ["planner_section", "alert_hint", "code_prompt", "CodeAnswer", "read_answer", "step_text"]
+__all__ = ["planner_section", "alert_hint", "code_prompt", "CodeAnswer", "read_answer", "step_text",
+           "PROMPT_OUTPUT_CHARS"]
 
+PROMPT_OUTPUT_CHARS = 4000  # of each earlier output in the next code call's prompt
 _BLOCK = re.compile(r"```([\w+-]*)[ \t]*\n(.*?)```", re.S)
 _DONE = re.compile(r"^\s*DONE\s*:?\s*(.*)$", re.M)
 
@@ -35,8 +37,16 @@ def step_text(step: int, language: str, program: str, exit_status: int | None, s
     if not program:
         return f"### Step {step + 1}\n(no program)\n{stderr or 'the answer held no program'}\n"
     cut = f" (stopped early: {limit} limit)" if limit else ""
+    out, err = (_shown(t.strip()) or "(empty)" for t in (stdout, stderr))
     return (f"### Step {step + 1}\n```{language}\n{program.strip()}\n```\nexit status {exit_status}{cut}\n"
-            f"stdout:\n{stdout.strip() or '(empty)'}\nstderr:\n{stderr.strip() or '(empty)'}\n")
+            f"stdout:\n{out}\nstderr:\n{err}\n")
+
+
+def _shown(text: str) -> str:
+    """An earlier output as the next call reads it: its first PROMPT_OUTPUT_CHARS (the trace keeps the rest)."""
+    if len(text) <= PROMPT_OUTPUT_CHARS:
+        return text
+    return text[:PROMPT_OUTPUT_CHARS] + f"\n[... {len(text) - PROMPT_OUTPUT_CHARS} more characters not shown]"
 
 
 def code_prompt(surface: CodeSurface, instruction: str, task: str, history: list[str]) -> tuple[dict, ...]:

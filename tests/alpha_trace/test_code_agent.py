@@ -194,3 +194,16 @@ def test_miniwob_offers_no_code_surface_and_the_grounder_is_told_of_the_call() -
 
     assert surface_of(MiniWoBEnvironment.__new__(MiniWoBEnvironment)) is None  # the planner is told there is none
     assert "call_code_agent('job') when the planned step hands a job to the code agent" in render("ground_system")
+
+
+def test_the_next_code_call_reads_a_loud_output_shortened_and_the_trace_keeps_it_whole() -> None:
+    from alpha_trace.code.texts import PROMPT_OUTPUT_CHARS
+
+    _r, events, _a = _run(RENAME, SearchConfig(iterations=1, expansion=1), Coder(("help\n" * 40,)))
+    loud = next(e for e in events if isinstance(e, CodeExecuted))
+    second = [e for e in events if isinstance(e, LLMCalled) and e.purpose == "code"][1]
+    prompt = second.messages[1]["content"][0]["text"]
+    assert len(loud.stdout) > PROMPT_OUTPUT_CHARS + 1000
+    shown = prompt.split("stdout:\n", 1)[1].split("\n[... ", 1)[0]
+    assert shown == loud.stdout[:PROMPT_OUTPUT_CHARS]
+    assert f"[... {len(loud.stdout) - PROMPT_OUTPUT_CHARS} more characters not shown]" in prompt
