@@ -28,11 +28,12 @@ _MODULES = {
     "alpha_trace.llm.chat": ("ChatClient", "ChatCallFailed", "ChatCallSkipped"),
     # the protocols and their values
     "alpha_trace.env": ("TaskSpec", "Observation", "StepResult", "Environment"),
+    "alpha_trace.code.programs": ("CodeEnvironment", "CodeSurface", "CodeRun"),
     "alpha_trace.llm.types": ("LLMClient", "LLMRequest", "LLMResponse"),
     "alpha_trace.sink": ("EventSink", "ListSink"),
     # the events
     "alpha_trace.events": ("Event", "RunStarted", "ObservationCaptured", "NodeSelected", "LLMCalled", "NodeExpanded",
-                           "ActionExecuted", "NodeEvaluated", "ReflectionMade", "Backpropagated", "IterationFinished",
+                           "ActionExecuted", "CodeExecuted", "NodeEvaluated", "ReflectionMade", "Backpropagated", "IterationFinished",
                            "RunFinished", "Candidate", "CandidateStat", "SelectionStep", "NodeUpdate"),
     # errors
     "alpha_trace.errors": ("AlphaTraceError", "UsageError", "ConfigError", "LLMError"),

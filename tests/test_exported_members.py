@@ -18,11 +18,12 @@ EXPORTED = {
         # a tree search of your own: a parallel branch, and the records inside the events
         "Slot", "Candidate", "CandidateStat", "SelectionStep", "NodeUpdate",
         # the protocols and their values
-        "TaskSpec", "Observation", "StepResult", "Environment", "LLMClient", "LLMRequest", "LLMResponse",
+        "TaskSpec", "Observation", "StepResult", "Environment", "CodeEnvironment", "CodeSurface", "CodeRun",
+        "LLMClient", "LLMRequest", "LLMResponse",
         "EventSink", "ListSink",
         # the events
         "Event", "RunStarted", "ObservationCaptured", "NodeSelected", "LLMCalled", "NodeExpanded", "ActionExecuted",
-        "NodeEvaluated", "ReflectionMade", "Backpropagated", "IterationFinished", "RunFinished",
+        "CodeExecuted", "NodeEvaluated", "ReflectionMade", "Backpropagated", "IterationFinished", "RunFinished",
         # errors
         "AlphaTraceError", "UsageError", "ConfigError", "LLMError",
     ],
