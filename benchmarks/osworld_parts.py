@@ -5,8 +5,10 @@
 Times ``check_trace`` and ``replay_trace(output=...)`` on the trace (medians of 3), and with
 ``--record`` the OSWorld workload recorded against a NullSink run (2 each, the render cache warm), with
 the time spent inside ``TraceReader.events`` (decode), ``TraceReader.screenshot`` (reading each image,
-checked against its sha256), ``first_divergence`` and each ``McapRecorder`` method; the rest is the
-search. No profiler: the parts are what they cost at full speed. The wrappers are undone on return.
+checked against its sha256: absent where the replay reads none), ``first_divergence`` and each
+``McapRecorder`` method; the rest is the search. Beside them: hashing every image once, and computing
+every recorded call's key once (``call_keys_s``, part of the search's time in a replay), a CRC32 of
+every image, and encoding every event and its redaction pre-scan as the recorder does. No profiler: the parts are what they cost at full speed. The wrappers are undone on return.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import statistics
 import sys
 import tempfile
 import time
+import zlib
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
@@ -97,9 +100,49 @@ def measure_parts(trace: str | Path, *, record: bool = False) -> dict[str, Any]:
     t0 = time.perf_counter()
     for blob in blobs:
         hashlib.sha256(blob).hexdigest()
-    out.update(sha256_all_images_s=round(time.perf_counter() - t0, 3), images=len(blobs),
-               image_bytes=sum(map(len, blobs)), calls=len(reader.calls()))
+    sha_s = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    for blob in blobs:
+        zlib.crc32(blob)
+    out.update(sha256_all_images_s=round(sha_s, 3), crc32_all_images_s=round(time.perf_counter() - t0, 3),
+               images=len(blobs), image_bytes=sum(map(len, blobs)), calls=len(reader.calls()), **_keys(reader),
+               **_event_writes(reader))
     return out
+
+
+def _event_writes(reader: Any) -> dict[str, Any]:
+    """Encoding every event as the recorder does, and the redaction pre-scan of those payloads with one
+    recorder's memory of clean text (no secrets set: the patterns alone)."""
+    from alpha_trace.events import to_dict
+    from recorder import Redactor
+    from recorder.writer import _call_payload, encode_event
+
+    events = reader.events()
+    t0 = time.perf_counter()
+    payloads = [_call_payload(e) or encode_event(to_dict(e)) for e in events]
+    encode_s = time.perf_counter() - t0
+    redactor, clean = Redactor(), set()
+    t0 = time.perf_counter()
+    unchanged = sum(redactor.leaves_unchanged(p, clean) for p in payloads)
+    return {"events_encode_s": round(encode_s, 3), "redaction_scan_s": round(time.perf_counter() - t0, 3),
+            "event_bytes": sum(map(len, payloads)), "events_unchanged_by_redaction": unchanged,
+            "lines_scanned": sum(p.count(b"\\n") + 1 for p in payloads)}
+
+
+def _keys(reader: Any) -> dict[str, Any]:
+    """Computing every recorded call's key once (what a replay does for each request it makes), and
+    the bytes of canonical JSON hashed."""
+    from alpha_trace.events import LLMCalled
+    from alpha_trace.llm.keys import call_key
+    from alpha_trace.llm.types import LLMRequest
+
+    requests = [LLMRequest(model=e.model, messages=e.messages, params=e.params, purpose=e.purpose, node=e.node,
+                           sample=e.sample, chunk_step=e.chunk_step, attempt=e.attempt)
+                for e in reader.iter_events([LLMCalled])]
+    t0 = time.perf_counter()
+    keys = [call_key(r) for r in requests]
+    seconds = time.perf_counter() - t0
+    return {"call_keys_s": round(seconds, 3), "call_keys": len(keys)}
 
 
 def main(argv: list[str] | None = None) -> int:
