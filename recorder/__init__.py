@@ -1,5 +1,6 @@
 """The recorder: MCAP traces written from the event stream and read back as events, images and DataFrames."""
 
+from recorder.code_table import CODE_COLUMNS, code_frame
 from recorder.commands import (TABLE_FORMATS, TABLES, format_info, info_dict, recover_file, table_frame,
                                write_table)
 from recorder.errors import (CorruptChunkError, CorruptImageError, CorruptTraceError, ImageDigestError,

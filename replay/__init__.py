@@ -19,6 +19,7 @@ _MODULES = {
     "replay.coverage": ("Coverage", "CoverageReport", "MissedCall"),
     "replay.client": ("ReplayClient",),
     "replay.observations": ("RecordedObservation", "RecordedStep", "ObservationStore", "prefix_digest"),
+    "replay.code_steps": ("RecordedCode", "recorded_code", "served"),
     "replay.environment": ("RecordedEnvironment", "CheckedEnvironment"),
     "replay.diff": ("Divergence", "NodeChange", "TreeSummary", "TraceDiff", "first_divergence", "tree_summary",
                     "diff_events", "diff_traces"),

@@ -35,6 +35,7 @@ def node_label(node: NodeView) -> str:
 def short_label(node: NodeView, index: int) -> str:
     """The label drawn beside a node: its index on the node timeline, its action's verb and V ("#12 click +0.34")."""
     verb = node.actions[0].split("(", 1)[0] if node.actions else ("root" if node.parent is None else "…")
+    verb = "code" if verb == "call_code_agent" else verb  # a code-agent node: short enough to read beside it
     if len(node.actions) > 1:
         verb += f"+{len(node.actions) - 1}"
     value = f" {node.value:+.2f}" if node.value is not None else ""

@@ -55,13 +55,15 @@ class Recording(RunLog):
     @classmethod
     def builtin_search(cls, sink: EventSink, *, run_id: str, task: Mapping[str, Any], config: Mapping[str, Any],
                        options: Mapping[str, Any], seed: int, versions: Mapping[str, str],
-                       clock: Callable[[], float] = time.perf_counter) -> "Recording":
+                       clock: Callable[[], float] = time.perf_counter,
+                       code_surface: Mapping[str, Any] | None = None) -> "Recording":
         """The built-in search's recording: its RunStarted holds the search's own options as given (no
-        ``recorded_with``), so replay, check and resume re-run the built-in search on the trace."""
+        ``recorded_with``), so replay, check and resume re-run the built-in search on the trace, and the
+        environment's code surface (``alpha_trace.code``; ``{}``: none)."""
         rec = cls.__new__(cls)
         rec._setup()
         rec._start(sink, task=task, config=config, options=dict(options), seed=seed, run_id=run_id, versions=versions,
-                   on_secret=None, clock=clock)
+                   on_secret=None, clock=clock, code_surface=code_surface)
         return rec
 
     def _setup(self) -> None:

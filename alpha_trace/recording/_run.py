@@ -63,7 +63,8 @@ class RunLog(Writes):
 
     def _start(self, sink: EventSink, *, task: TaskSpec | Mapping[str, Any] | str, config: Mapping[str, Any] | None,
                options: dict[str, Any], seed: int, run_id: str, versions: Mapping[str, str] | None,
-               on_secret: Callable[[str], None] | None, clock: Callable[[], float]) -> None:
+               on_secret: Callable[[str], None] | None, clock: Callable[[], float],
+               code_surface: Mapping[str, Any] | None = None) -> None:
         self.sink, self._on_secret, self._clock = sink, on_secret, clock
         self._t0 = clock()
         self._lock = threading.RLock()
@@ -74,7 +75,8 @@ class RunLog(Writes):
         self.totals = CallTotals()
         self.task = _task(task)
         self.emit(RunStarted, run_id=run_id, task=self.task, config=dict(config or {}), options=options,
-                  seed=int(seed), versions={"alpha_trace": __version__, **(versions or {})})
+                  seed=int(seed), versions={"alpha_trace": __version__, **(versions or {})},
+                  code_surface=dict(code_surface or {}))
 
     # every event and image -----------------------------------------------------------------
     def emit(self, kind: type[Event], **fields: Any) -> Event:

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 from alpha_trace import __version__
+from alpha_trace.code.programs import surface_of
 from alpha_trace.config import RunOptions, SearchConfig
 from alpha_trace.env import Environment, TaskSpec
 from alpha_trace.llm.types import LLMClient
@@ -58,16 +59,21 @@ class AgentAlpha:
 
     def run(self) -> SearchResult:
         cfg = self.config
+        # The environments first: RunStarted records the code surface the planner will be told of. A reset
+        # that fails (or is interrupted) is raised again once RunStarted is out, and ends the run as an error.
+        envs, failure = _reset_pool(self.env_factory, self.options.workers, self.task, cfg.seed)
+        surface = surface_of(envs.all[0]) if envs.all else None
         rec = Recording.builtin_search(self.sink, run_id=self.run_id, task=_task_dict(self.task), config=cfg.to_dict(),
-                                       options=self.options.to_dict(), seed=cfg.seed, versions=self.versions)
-        # No environment yet: a reset that fails must end the run as an error like any other failure.
+                                       options=self.options.to_dict(), seed=cfg.seed, versions=self.versions,
+                                       code_surface=surface.to_dict() if surface else {})
         caller = Caller(self.client, cfg.seed, max_failures=self.options.max_call_failures)
-        ctx = RunContext(task=self.task, config=cfg, caller=caller,
-                         envs=EnvPool(self.env_factory, 0, self.task, cfg.seed), rec=rec, workers=self.options.workers)
+        ctx = RunContext(task=self.task, config=cfg, caller=caller, envs=envs, rec=rec, workers=self.options.workers,
+                         code_surface=surface)
         self.tree = ctx.tree
         stop, error, abandoned = "budget", None, 0
         try:
-            ctx.envs = EnvPool(self.env_factory, self.options.workers, self.task, cfg.seed)
+            if failure is not None:
+                raise failure
             root = ctx.tree.root
             obs = ctx.envs.first_observation
             assert obs is not None
@@ -191,6 +197,15 @@ class AgentAlpha:
                 child.value = max(child.value, ctx.config.accept)
                 return True
         return False
+
+
+def _reset_pool(factory: Callable[[], Environment], workers: int, task: TaskSpec,
+                seed: int) -> tuple[EnvPool, BaseException | None]:
+    """One reset environment per worker, or an empty pool and what went wrong (raised again by ``run``)."""
+    try:
+        return EnvPool(factory, workers, task, seed), None
+    except (Exception, KeyboardInterrupt) as exc:
+        return EnvPool(factory, 0, task, seed), exc
 
 
 def _task_dict(task: TaskSpec) -> dict:

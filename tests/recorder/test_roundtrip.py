@@ -7,7 +7,7 @@ import json
 import pytest
 from mcap.reader import make_reader
 
-from alpha_trace.events import (EVENT_TYPES, ActionExecuted, Backpropagated, Candidate, CandidateStat,
+from alpha_trace.events import (EVENT_TYPES, ActionExecuted, Backpropagated, Candidate, CandidateStat, CodeExecuted,
                                 IterationFinished, LLMCalled, NodeEvaluated, NodeExpanded, NodeSelected, NodeUpdate,
                                 ObservationCaptured, ReflectionMade, RunFinished, RunStarted, SelectionStep, to_dict)
 from recorder import (McapRecorder, RecorderClosedError, Redactor, TraceReader, event_schema, ImageDigestError,
@@ -49,14 +49,18 @@ def one_of_each() -> list:
         ActionExecuted(seq=5, iteration=1, node="1.1", step=0, action="click(20, 30)", valid=True, obs_before=ROOT,
                        obs_after=CHILD, reward=0.0, done=False, info={"focused": "Name", "nested": {"a": [1, 2]}},
                        duration_s=0.031),
-        NodeEvaluated(seq=6, iteration=1, node="1", judge="comparative", children=("1.1",), scores=(-0.5,),
+        CodeExecuted(seq=6, iteration=1, node="1.1", step=0, program="ls ~/Café\nrename a b", language="sim-shell",
+                     stdout="a.txt ✓", stderr="rename: no such file", exit_status=1, duration_s=0.002, stdout_cut=True,
+                     stderr_cut=False, limit="commands", changed=None, obs_before=ROOT, obs_after=CHILD, stop="errors",
+                     summary=""),
+        NodeEvaluated(seq=7, iteration=1, node="1", judge="comparative", children=("1.1",), scores=(-0.5,),
                       reasons=("The box is focused but empty.",), errors=(True,)),
-        ReflectionMade(seq=7, iteration=1, node="1.1", case="off_track", text="Typed nothing yet.",
+        ReflectionMade(seq=8, iteration=1, node="1.1", case="off_track", text="Typed nothing yet.",
                        alerts=("deep_search", "infeasible")),
-        Backpropagated(seq=8, iteration=1, node="1", value=-0.5,
+        Backpropagated(seq=9, iteration=1, node="1", value=-0.5,
                        updates=(NodeUpdate(node="1", q_before=0.0, n_before=1, q_after=-0.5, n_after=2),)),
-        IterationFinished(seq=9, iteration=1, tree_size=2, best_value=-0.5, best_path=("1", "1.1")),
-        RunFinished(seq=10, iteration=1, outcome="error", stop_reason="error", score=None, final_path=("1", "1.1"),
+        IterationFinished(seq=10, iteration=1, tree_size=2, best_value=-0.5, best_path=("1", "1.1")),
+        RunFinished(seq=11, iteration=1, outcome="error", stop_reason="error", score=None, final_path=("1", "1.1"),
                     final_actions=("click(20, 30)",), totals={"calls": 1, "tokens": 821, "wall_s": 3.5},
                     error="LLMError: 503 after 3 retries"),
     ]
