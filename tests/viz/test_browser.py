@@ -29,7 +29,10 @@ from tests.viz.panels import indexes
 pytestmark = pytest.mark.browser
 
 ROOT = Path(__file__).resolve().parents[2]
-SAMPLE = ROOT / "sample_runs" / "chrome-bing-comparative-max.mcap"  # a failed run (budget spent)
+# A failed run (budget spent) with an off-path node whose screenshot differs clearly from the final node's,
+# so the pixel comparison can tell which of the two the view shows (chrome-bing's off-path screens, since the
+# code agent's re-recording, differ from its final one by a mean of 4.8 levels: too close to tell apart).
+SAMPLE = ROOT / "sample_runs" / "thunderbird-move-comparative-mean.mcap"
 DOCS = ROOT / "docs" / "viewer"
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
@@ -113,6 +116,9 @@ def test_typing_a_node_index_shows_that_nodes_screenshot(tmp_path: Path) -> None
     target, final = _target(reader)
     k = indexes(reader)[target]
     png = {n: reader.screenshot(dict(zip(reader.nodes().id, reader.nodes().screenshot))[n]) for n in (target, final)}
+    apart = float(np.abs(_pixels(png[target]) - _pixels(png[final])).mean())
+    assert apart > 30, (f"{SAMPLE.name}: node {target}'s screenshot differs from the final node's by {apart:.1f} "
+                        "levels, too little for the view's pixels to tell them apart: pick another failed sample run")
     rrd = tmp_path / "sample.rrd"
     export_rrd(SAMPLE, rrd)
     with serve_rrd(rrd) as served, sync_api.sync_playwright() as pw:
