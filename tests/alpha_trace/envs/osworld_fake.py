@@ -7,9 +7,8 @@ The HTTP surface follows desktop_env 1.0.2's controllers: GET /screenshot (PNG b
 "shell": bool} -> {"status", "output", "error", "returncode"}; pyautogui commands arrive as
 ``["python", "-c", "import pyautogui; import time; pyautogui.FAILSAFE = False; <command>"]``),
 /setup/<step> (launch, execute, open_file, upload, activate_window, close_window, ...),
-/start_recording, /end_recording, /screen_size, and the code agent's /run_bash_script ({"script", "timeout"}
--> {"status", "output", "error", "returncode"}; a few commands: cat, echo TEXT > FILE, seq N, sleep, false)
-and /run_python ({"code"}; print() only).
+/start_recording, /end_recording, /screen_size, and the code agent's /run_bash_script and /run_python
+(osworld_fake_code.py).
 """
 
 from __future__ import annotations
@@ -24,6 +23,8 @@ from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from typing import Any
 
 from PIL import Image, ImageDraw
+
+from tests.alpha_trace.envs.osworld_fake_code import run_bash_script, run_python_snippet
 
 WIDTH, HEIGHT = 800, 500
 SETTINGS = "/home/user/.config/notes/settings"
@@ -265,33 +266,12 @@ class FakeVM:
         return {"status": "success", "output": "", "error": "", "returncode": 0}
 
     def run_bash(self, script: str, timeout: int) -> dict[str, Any]:
-        """The VM server's /run_bash_script, for a few commands; a loop never ends, so it times out."""
         self.commands.append("bash: " + script)
-        out: list[str] = []
-        for line in [ln.strip() for ln in script.splitlines() if ln.strip()]:
-            words = line.split()
-            if line.startswith("while ") or words[0] == "sleep":
-                return {"status": "error", "output": "\n".join(out),
-                        "error": f"Script execution timed out after {timeout} seconds", "returncode": -1}
-            if words[0] == "cat" and len(words) == 2 and words[1] in self.desktop.files():
-                out.append(self.desktop.files()[words[1]].rstrip("\n"))
-            elif words[0] == "echo" and ">" in words and self.desktop.write_file(words[-1], " ".join(words[1:-2])):
-                continue
-            elif words[0] == "seq" and len(words) == 2:
-                out.extend(str(i) for i in range(1, int(words[1]) + 1))
-            else:
-                return {"status": "error", "output": "\n".join(out), "error": f"bash: {line}: failed", "returncode": 1}
-        return {"status": "success", "output": "\n".join(out) + ("\n" if out else ""), "error": "", "returncode": 0}
+        return run_bash_script(self.desktop, script, timeout)
 
     def run_python_code(self, code: str) -> dict[str, Any]:
-        printed: list[str] = []
         self.commands.append("python: " + code)
-        try:
-            exec(code, {"__builtins__": {"print": lambda *a: printed.append(" ".join(map(str, a))), "range": range}})
-        except Exception as exc:
-            return {"status": "error", "output": "\n".join(printed), "error": f"{type(exc).__name__}: {exc}",
-                    "returncode": 1}
-        return {"status": "success", "output": "\n".join(printed), "error": "", "returncode": 0}
+        return run_python_snippet(code)
 
     def run(self, command: Any, shell: bool) -> dict[str, Any]:
         argv = command.split() if isinstance(command, str) else list(command)
