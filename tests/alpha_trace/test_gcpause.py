@@ -99,12 +99,17 @@ def test_a_replay_leaves_the_collector_and_the_frozen_heap_alone(tmp_path):
     path = tmp_path / "run.mcap"
     with McapRecorder(path, redact=Redactor()) as rec:
         run_search("sim/writer/landscape-page", SearchConfig(iterations=2, expansion=2, seed=1), ScriptedModel(), rec)
-    held = [{"a caller's": "long-lived data"} for _ in range(100)]
+    held = [{"a caller's": ["long-lived data"]} for _ in range(100)]  # a list inside: tracked by the collector
     gc.freeze()
     try:
         frozen = gc.get_freeze_count()
-        assert frozen >= len(held)
+        assert frozen >= len(held) and all(gc.is_tracked(h) for h in held)
         assert replay_trace(path, verify=True).identical
-        assert gc.get_freeze_count() == frozen and gc.isenabled()
+        # The caller's objects are still frozen (gc.get_objects lists every generation but the permanent one),
+        # and the replay froze nothing of its own. The count itself may fall: a frozen object that dies leaves
+        # it (the recorder's cache of recently hashed screenshots lets its old entries go).
+        assert gc.isenabled() and gc.get_freeze_count() <= frozen
+        held_ids = {id(h) for h in held}
+        assert not any(id(o) in held_ids for o in gc.get_objects())
     finally:
         gc.unfreeze()
