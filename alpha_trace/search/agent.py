@@ -18,7 +18,7 @@ from alpha_trace.search.calls import Caller, CallSkipped
 from alpha_trace.search.context import EnvPool, RunContext
 from alpha_trace.search.evaluation import judge, narrate
 from alpha_trace.search.expansion import admit, execute, propose, record_observation, reflect
-from alpha_trace.search.outcome import best_value, final_leaf, stuck_reason
+from alpha_trace.search.outcome import stuck_reason
 from alpha_trace.search.selection import select
 from alpha_trace.sink import EventSink
 from alpha_trace.tree import Node, Tree
@@ -89,7 +89,7 @@ class AgentAlpha:
                     stop = stop_now
                     break
             ctx.caller.check(stop)  # a search that stops right after failed calls stopped because of them
-            leaf = final_leaf(ctx.tree, ctx.config.accept)
+            leaf = ctx.scores.final_leaf(ctx.tree, ctx.config.accept)
             score = self._evaluate(ctx, leaf)
             if math.isnan(score):  # a recorded environment asked about a path it never evaluated
                 outcome, score = "unknown", None
@@ -166,6 +166,7 @@ class AgentAlpha:
         scores, _errors = judged
         for (_slot, child), v in zip(children, scores):
             child.value, child.q, child.n, child.vmax = v, v, 1, v
+            ctx.scores.scored(child)
         v_new, updates = backpropagate(ctx.tree, leaf.id, list(scores), cfg.backup)
         ctx.rec.backed_up(leaf.id, v_new, updates)
         ctx.rec.flush()  # an iteration may hold many expansions: keep each one durable
@@ -180,8 +181,8 @@ class AgentAlpha:
         ctx.rec.abandoned(leaf.id, skipped.reason)
 
     def _finish_iteration(self, ctx: RunContext) -> None:
-        leaf = final_leaf(ctx.tree, ctx.config.accept)
-        ctx.rec.end_iteration(tree_size=len(ctx.tree), best_value=best_value(ctx.tree),
+        leaf = ctx.scores.final_leaf(ctx.tree, ctx.config.accept)
+        ctx.rec.end_iteration(tree_size=len(ctx.tree), best_value=ctx.scores.best_value(),
                               best_path=ctx.tree.path_ids(leaf.id))
 
     def _evaluate(self, ctx: RunContext, leaf: Node) -> float:
@@ -195,6 +196,7 @@ class AgentAlpha:
         for child in children:
             if child.terminal and self._evaluate(ctx, child) >= 1.0:
                 child.value = max(child.value, ctx.config.accept)
+                ctx.scores.scored(child)
                 return True
         return False
 

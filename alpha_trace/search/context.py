@@ -13,6 +13,7 @@ from alpha_trace.code.programs import CodeSurface
 from alpha_trace.config import SearchConfig
 from alpha_trace.env import Environment, Observation, TaskSpec, sha256_hex
 from alpha_trace.search.calls import Caller
+from alpha_trace.search.outcome import Scoreboard
 from alpha_trace.recording import Recording, Slot
 from alpha_trace.tree import Tree
 
@@ -58,6 +59,7 @@ class RunContext:
     rec: Recording
     workers: int
     tree: Tree = field(default_factory=Tree)
+    scores: Scoreboard = field(default_factory=Scoreboard)  # final_leaf and best_value, kept up as nodes are scored
     code_surface: CodeSurface | None = None  # the environment's (alpha_trace/code); None: it has none
     images: dict[str, bytes] = field(default_factory=dict)
     _pool: ThreadPoolExecutor | None = None
