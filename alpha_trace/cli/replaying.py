@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from contextlib import AbstractContextManager, nullcontext
 from pathlib import Path
 from typing import List, Optional
 
@@ -11,6 +12,17 @@ from alpha_trace.cli._app import app, emit_json, fail, parse_sets
 from alpha_trace.errors import AlphaTraceError
 
 __all__: list[str] = []
+
+
+def from_trace_alone(on_miss: str = "error", env: str = "recorded") -> AbstractContextManager[None]:
+    """The cyclic collector paused for a replay that runs from its trace alone (no live model, no live
+    environment): this command owns its process, such a replay makes almost no cyclic garbage (415
+    objects in a check of a 4,694-node trace), and the collector's full passes over the decoded trace
+    were a third of the replay's time on large traces (docs/decisions.md). A replay that waits on a live
+    model or environment keeps the collector running; the library itself never pauses it."""
+    from alpha_trace.gcpause import collector_paused
+
+    return collector_paused() if on_miss != "live" and env == "recorded" else nullcontext()
 
 
 @app.command("replay")
@@ -34,7 +46,7 @@ def replay_command(
         from replay.replayer import default_output, replay_trace
 
         out = writable_file(output or default_output(trace), option="-o", suffix=".mcap", inputs=(trace,))
-        with search_progress(quiet=quiet, prefix="replay ") as progress:
+        with search_progress(quiet=quiet, prefix="replay ") as progress, from_trace_alone(on_miss, env):
             result = replay_trace(trace, overrides=parse_sets(set_), on_miss=on_miss, llm=llm, env=env, workers=workers,
                                   verify=verify, output=out, sink=progress, base_url=base_url)
     except AlphaTraceError as exc:
@@ -82,7 +94,7 @@ def check_command(paths: List[Path] = typer.Argument(..., help="Traces, or folde
         from alpha_trace.cli.progress import display, per_trace
         from replay.check import check_traces
 
-        with display(quiet=quiet) as shown:
+        with display(quiet=quiet) as shown, from_trace_alone():
             results = check_traces(paths, workers=workers, progress=per_trace(shown))
     except AlphaTraceError as exc:
         fail(exc)

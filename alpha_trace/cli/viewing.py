@@ -39,6 +39,7 @@ def view_command(
     try:
         from alpha_trace.errors import UsageError
         from alpha_trace.outputs import writable_file
+        from alpha_trace.gcpause import collector_paused
         from viz.export import export_rrd
         from viz.viewer import choose_view, open_command, serve_rrd, spawn_rrd
 
@@ -51,8 +52,9 @@ def view_command(
         marks = _divergences(trace, other) if other is not None else [None]
         for (path, rrd), mark in zip(jobs, marks):
             first = path == trace
-            counts = export_rrd(path, rrd, focus=node if first else None, divergence=mark,
-                                walk=walk if first else None)
+            with collector_paused():  # this command owns its process; see alpha_trace.gcpause and docs/decisions.md
+                counts = export_rrd(path, rrd, focus=node if first else None, divergence=mark,
+                                    walk=walk if first else None)
             typer.echo(f"wrote {rrd}: {counts['nodes']} nodes, {counts['images']} screenshots, "
                        f"{counts['findings']} findings; opens on node {counts['focus']}")
             if mark is not None:
