@@ -6,7 +6,10 @@
 Each point is one scripted-model run of an infeasible sim task (it never stops early: every
 iteration of the budget expands, K=5), recorded with McapRecorder; then, on its trace, ``repeats``
 replays (``replay_trace``, no output) and ``TraceReader(path).nodes()`` reads, each measure the median
-of its timings, and one ``viz.export_rrd``. Every timing starts after a full garbage collection
+of its timings, and one ``viz.export_rrd``. The replay and the export are timed as the commands run
+them (``alpha-trace replay`` from the trace alone and ``alpha-trace view --save`` pause the cyclic
+collector: alpha_trace/cli), and again as a library call in a process that leaves the collector on
+(``replay_collector_on_s``, ``rrd_collector_on_s``, reported beside them with their own exponents). Every timing starts after a full garbage collection
 (outside the timing), so the recording's garbage is not collected inside the first replay. The
 exponent of each measure is the least-squares slope of log(measure) against log(nodes); a cost that
 grows no faster than the work has one of at most 1.1. ``--merge`` puts the result in a results file's
@@ -17,6 +20,7 @@ with other work, the slope of ``replay_s`` between two budgets moved by 0.1 from
 from __future__ import annotations
 
 import argparse
+import contextlib
 import gc
 import json
 import statistics
@@ -28,22 +32,27 @@ from typing import Any
 
 from benchmarks.corpus_figures import exponent
 
-__all__ = ["measure_node_scaling", "LIMIT", "TASK", "GRIDS", "METRICS"]
+__all__ = ["measure_node_scaling", "LIMIT", "TASK", "GRIDS", "METRICS", "DIAGNOSTICS"]
 
 LIMIT = 1.1
 TASK = "sim/vlc/trim-video"  # infeasible: the scripted model spends the whole budget
 GRIDS = {"full": (50, 150, 450, 1400), "quick": (5, 15, 45), "tiny": (1, 3)}
 METRICS = ("trace_bytes", "record_s", "replay_s", "nodes_s", "rrd_s")
+DIAGNOSTICS = ("replay_collector_on_s", "rrd_collector_on_s")  # the library calls with the collector left on
 
 
-def _timed(fn: Any, *args: Any, repeats: int = 1) -> float:
-    """The median of ``repeats`` timings of ``fn(*args)``, each after a full garbage collection."""
+def _timed(fn: Any, *args: Any, repeats: int = 1, paused: bool = False) -> float:
+    """The median of ``repeats`` timings of ``fn(*args)``, each after a full garbage collection
+    (``paused``: inside ``collector_paused``, as the CLI runs it)."""
+    from alpha_trace.gcpause import collector_paused
+
     seconds = []
     for _ in range(repeats):
         gc.collect()
-        t0 = time.perf_counter()
-        fn(*args)
-        seconds.append(time.perf_counter() - t0)
+        with collector_paused() if paused else contextlib.nullcontext():
+            t0 = time.perf_counter()
+            fn(*args)
+            seconds.append(time.perf_counter() - t0)
     return statistics.median(seconds)
 
 
@@ -60,15 +69,19 @@ def measure_node_scaling(directory: str | Path, iterations: tuple[int, ...] = GR
         path, result, record_s = record_trace(Path(directory) / f"nodes-{n}.mcap", task, n, expansion)
         rrd = Path(directory) / f"nodes-{n}.rrd"
         rows.append({"iterations": n, "K": expansion, "nodes": result.nodes, "trace_bytes": path.stat().st_size,
-                     "record_s": round(record_s, 4), "replay_s": round(_timed(replay_trace, path, repeats=repeats), 4),
+                     "record_s": round(record_s, 4),
+                     "replay_s": round(_timed(replay_trace, path, repeats=repeats, paused=True), 4),
                      "nodes_s": round(_timed(lambda: TraceReader(path).nodes(), repeats=repeats), 4),
-                     "rrd_s": round(_timed(export_rrd, str(path), str(rrd)), 4)})
+                     "rrd_s": round(_timed(export_rrd, str(path), str(rrd), paused=True), 4),
+                     "replay_collector_on_s": round(_timed(replay_trace, path, repeats=repeats), 4),
+                     "rrd_collector_on_s": round(_timed(export_rrd, str(path), str(rrd)), 4)})
         path.unlink()
         rrd.unlink()
     counts = [r["nodes"] for r in rows]
     exponents = {m: exponent(counts, [r[m] for r in rows]) for m in METRICS}
     return {"task": task, "limit": LIMIT, "repeats": repeats, "rows": rows, "exponents": exponents,
-            "holds": {m: None if e is None else e <= LIMIT for m, e in exponents.items()}}
+            "holds": {m: None if e is None else e <= LIMIT for m, e in exponents.items()},
+            "diagnostics": {m: exponent(counts, [r[m] for r in rows]) for m in DIAGNOSTICS}}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -94,6 +107,8 @@ def main(argv: list[str] | None = None) -> int:
     for m, e in out["exponents"].items():
         verdict = {True: "holds", False: "MISSES", None: "n/a (one point)"}[out["holds"][m]]
         print(f"{m:12s} exponent {e}: {verdict} (limit {LIMIT})")
+    for m, e in out["diagnostics"].items():
+        print(f"{m:12s} exponent {e} (diagnostic: the library call with the collector on)")
     print(f"load average (1 min) before and after: {run['load_average_1min']}")
     if args.json_path:
         Path(args.json_path).write_text(json.dumps(out, indent=1) + "\n")

@@ -118,7 +118,7 @@ def _export(trace_path: str | os.PathLike[str], rrd_path: str | os.PathLike[str]
     logger.divergence, logger.walk = divergence, walk
     # decoded as logged, so the SDK encodes screenshots while the rest is read
     counts: dict[str, Any] = _log_all(logger, iter_events(reader))
-    explanation = logger.explanation or explain_events(logger.events, trace=reader.path,
+    explanation = logger.explanation or explain_events(logger.findings_events, trace=reader.path,
                                                        state=logger.state)  # no RunFinished: cut short
     ended, _ = focus_of(logger.state, explanation)
     opened = focus if focus in logger.state.nodes else ended

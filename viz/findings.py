@@ -8,11 +8,11 @@ from functools import lru_cache
 from typing import Any
 
 from alpha_trace.actions import same_function
-from alpha_trace.events import Event, LLMCalled, NodeExpanded
+from alpha_trace.events import CodeExecuted, Event, LLMCalled, NodeExpanded
 from viz.code_findings import CODE_FINDING_KINDS, code_agent_findings
 from viz.state import ROOT, NodeView, TreeState
 
-__all__ = ["Finding", "HIGH_VALUE", "MAX_LISTED", "FINDING_KINDS", "DETECTORS", "detect"]
+__all__ = ["Finding", "HIGH_VALUE", "MAX_LISTED", "FINDING_KINDS", "DETECTORS", "detect", "read_by_detectors"]
 
 _same_function = lru_cache(maxsize=65536)(same_function)  # each parses both actions; trees repeat them
 HIGH_VALUE = 0.5  # a judge value at or above this is "scored high"
@@ -198,7 +198,7 @@ def duplicate_expansions(state: TreeState, events: Sequence[Event]) -> list[Find
 
 def replay_coverage(state: TreeState, events: Sequence[Event]) -> list[Finding]:
     """Calls a replay could not serve from its cache (answered live or skipped) and abandoned expansions."""
-    replay = bool(state.started and state.started.options.get("replay_of"))
+    replay = _is_replay(state)
     live: dict[str, int] = {}
     skipped: dict[str, int] = {}
     for e in events:
@@ -260,3 +260,20 @@ FINDING_KINDS = ("run_error", "invalid_action", "judge_error", "llm_error", "jud
 def detect(state: TreeState, events: Sequence[Event]) -> tuple[Finding, ...]:
     """Every detector's findings, in DETECTORS order."""
     return tuple(f for d in DETECTORS for f in d(state, events))
+
+
+def _is_replay(state: TreeState) -> bool:
+    return bool(state.started and state.started.options.get("replay_of"))
+
+
+def read_by_detectors(event: Event, state: TreeState) -> bool:
+    """Whether any detector reads ``event`` beyond the tree state (``state``: the run's, its RunStarted
+    applied): an expansion, a code-agent step, and a call that failed, was skipped, or was answered live
+    in a replay. Every other event shows in the findings only through the state, so ``detect(state,
+    [e for e in events if read_by_detectors(e, state)])`` is ``detect(state, events)``: a logger
+    explaining a run at its end keeps only these, not the thousands of calls with their prompts
+    (tests/viz/test_findings_events.py)."""
+    kind = type(event)
+    if kind is LLMCalled:
+        return event.error is not None or event.source == "skipped" or (event.source == "live" and _is_replay(state))
+    return kind is NodeExpanded or kind is CodeExecuted

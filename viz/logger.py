@@ -15,6 +15,7 @@ from viz import documents as docs
 from viz.compare import COMPARE
 from viz.entities import EXPLAIN, LOG, METRICS, NODE_TIMELINE, PROMPTS, RUN, SELECTION_Q, SELECTION_UCT
 from viz.explain import Explanation, explain_events
+from viz.findings import read_by_detectors
 from viz.layout import tree_aspect, tree_layout
 from viz.lines import event_line
 from viz.nodepanel import NodePanels, PanelRows, all_rows, focus_rows, node_indexes
@@ -60,7 +61,9 @@ class TraceLogger:
             raise ValueError(f"tree_every must be one of {', '.join(TREE_EVERY)}, not {tree_every!r}")
         self.rec, self.images = rec, images
         self.state = TreeState()
-        self.events: list[Event] = []
+        self.findings_events: list[Event] = []  # those the findings read (viz.findings.read_by_detectors), for the explanation
+        self.last: Event | None = None  # the last event logged
+        self.observations: list[ObservationCaptured] = []  # for the trajectory's frames
         self.counts: Counter[str] = Counter()
         self._fixed, self._batch, self._every = positions, batch, tree_every
         self.panels = NodePanels()  # each node's panel rows, on the node timeline
@@ -127,8 +130,12 @@ class TraceLogger:
     # ---- events ------------------------------------------------------------------------
     def log(self, event: Event) -> None:
         """Apply one event to the tree and log what it shows."""
-        self.events.append(event)
         self.state.apply(event)
+        if read_by_detectors(event, self.state):
+            self.findings_events.append(event)
+        elif type(event) is ObservationCaptured:
+            self.observations.append(event)
+        self.last = event
         self.counts["events"] += 1
         self._now = (event.iteration, event.seq)
         self.panels.observe(event)
@@ -189,7 +196,7 @@ class TraceLogger:
     def _run_finished(self, e: RunFinished) -> None:
         self._flush_pending()
         self._dirty.update(dict.fromkeys(self.state.nodes))  # live: the final path is known now, in every summary
-        self.explanation = explain_events(self.events, state=self.state)
+        self.explanation = explain_events(self.findings_events, state=self.state)
         self._tree(self.explanation.findings)
         self._doc(EXPLAIN, _explain_doc(self.explanation, node_indexes(self.state)))
         self._doc(RUN, docs.run_doc(self.state.started, e))
@@ -276,8 +283,8 @@ class TraceLogger:
         """Log what is still pending (a run cut short has no RunFinished) and send the batched columns."""
         if not self._finished:
             self._flush_pending()
-            if self.events:
-                last = self.events[-1]
+            if self.last is not None:
+                last = self.last
                 self._now = (last.iteration, last.seq)
                 self._tree()
         if self._graph.pending:  # an export: every snapshot placed where the final tree puts its nodes

@@ -8,7 +8,7 @@ from typing import Protocol
 
 import rerun as rr
 
-from alpha_trace.events import Event, ObservationCaptured, RunFinished
+from alpha_trace.events import ObservationCaptured, RunFinished
 from viz.entities import TRAJECTORY_ACTION, TRAJECTORY_SCREEN, TRAJECTORY_STEP
 from viz.overlays import action_overlays
 from viz.state import TreeState
@@ -22,7 +22,7 @@ class LoggerView(Protocol):
     """What the trajectory reads and writes of the logger that calls it (viz.logger.TraceLogger)."""
 
     rec: rr.RecordingStream
-    events: list[Event]
+    observations: list[ObservationCaptured]  # every ObservationCaptured logged, in order
     state: TreeState
     counts: dict[str, int]
     images: Callable[[str], tuple[bytes, str] | None]
@@ -46,8 +46,8 @@ def trajectory_frames(logger: LoggerView, path: tuple[str, ...],
     """(actions done, node, screenshot hash, size) for every state along ``path``, root first."""
     on_path = set(path)
     frames: dict[int, tuple[int, str, str, tuple[int, int]]] = {}
-    for e in logger.events:
-        if isinstance(e, ObservationCaptured) and e.node in on_path:
+    for e in logger.observations:
+        if e.node in on_path:
             frames[len(e.prefix)] = (len(e.prefix), e.node, e.screenshot, (e.width, e.height))
     return [frames[k] for k in sorted(frames) if k <= len(actions)]
 
