@@ -18,12 +18,18 @@ The baseline, measured in the same run, is decoding every event of the same trac
 Each timed replay writes a new file (the last one is deleted first, outside the timing).
 
 Timings are interleaved (decode, check, write, in turn) and the median of each is taken, after one
-warm-up replay (imports, first-use costs and the page cache are not the figure).
+warm-up replay (imports, first-use costs and the page cache are not the figure). Both sides are timed
+as the commands run them: ``alpha-trace check`` and a ``replay`` from the trace alone pause the cyclic
+collector (alpha_trace/cli/replaying.py), so the decode it is divided by is timed paused too; the same
+rounds with the collector left on (the library calls in a process that keeps it on) are reported
+beside, as ``collector_on``.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import gc
 import json
 import statistics
 import sys
@@ -83,36 +89,50 @@ def measure_p4_split(trace: str | Path, *, repeats: int = 3) -> dict[str, dict[s
     from replay import replay_trace
     from replay.check import check_trace
 
+    from alpha_trace.gcpause import collector_paused
+
     trace = Path(trace)
-    decode, check, write, ablation = [], [], [], []
+    times: dict[bool, tuple[list[float], list[float], list[float]]] = {True: ([], [], []), False: ([], [], [])}
+    ablation: list[float] = []
     with tempfile.TemporaryDirectory(prefix="alpha-trace-p4-") as tmp:
         out = Path(tmp) / "replay.mcap"
         replay_trace(trace, output=out)  # warm-up
         checked = None
         written = None
         for _ in range(repeats):
-            decode.append(_timed(lambda: TraceReader(trace).events())[0])
-            seconds, checked = _timed(check_trace, trace)
-            check.append(seconds)
-            out.unlink()  # a new trace each time: truncating the last one's hundreds of MB is not the replay's work
-            seconds, written = _timed(replay_trace, trace, output=out)
-            write.append(seconds)
+            for paused in (True, False):
+                decode, check, write = times[paused]
+                gc.collect()  # the last round's garbage is not collected inside this one
+                with collector_paused() if paused else contextlib.nullcontext():
+                    decode.append(_timed(lambda: TraceReader(trace).events())[0])
+                    seconds, checked = _timed(check_trace, trace)
+                    check.append(seconds)
+                    out.unlink()  # a new trace each time: truncating the last one's hundreds of MB is not the replay's work
+                    seconds, written = _timed(replay_trace, trace, output=out)
+                    write.append(seconds)
         out.unlink()
-        seconds, ablated = _timed(replay_trace, trace, overrides=ABLATION, on_miss="skip", output=out)
+        with collector_paused():
+            seconds, ablated = _timed(replay_trace, trace, overrides=ABLATION, on_miss="skip", output=out)
         ablation.append(seconds)
         written_bytes = out.stat().st_size
-        copy = statistics.median(_image_copy_s(trace, Path(tmp) / "images.mcap") for _ in range(repeats))
+        with collector_paused():
+            copy = statistics.median(_image_copy_s(trace, Path(tmp) / "images.mcap") for _ in range(repeats))
     if checked is None or not checked.identical:
         raise RuntimeError(f"{trace} does not replay identically: {checked.describe() if checked else 'no run'}")
+    decode, check, write = times[True]
     d, c, w = statistics.median(decode), statistics.median(check), statistics.median(write)
+    od, oc, ow = (statistics.median(x) for x in times[False])
     facts = {"trace": str(trace), "trace_bytes": trace.stat().st_size, "events": checked.events,
-             "calls": checked.calls, "decode_runs_s": [round(x, 4) for x in decode]}
+             "calls": checked.calls, "decode_runs_s": [round(x, 4) for x in decode], "collector": "paused, as the CLI"}
     cov = ablated.coverage
     return {
         "P4v": _shape(c / d, TARGET_P4V, d, check_s=round(c, 4), check_runs_s=[round(x, 4) for x in check],
-                      measure="check_trace (alpha-trace check): replay --verify, recorded env, no output", **facts),
+                      measure="check_trace (alpha-trace check): replay --verify, recorded env, no output",
+                      collector_on={"value": round(oc / od, 3), "decode_s": round(od, 4), "check_s": round(oc, 4)},
+                      **facts),
         "P4w": _shape(w / d, TARGET_P4W, d, replay_s=round(w, 4), replay_runs_s=[round(x, 4) for x in write],
                       written_bytes=written_bytes, nodes=written.result.nodes,
+                      collector_on={"value": round(ow / od, 3), "decode_s": round(od, 4), "replay_s": round(ow, 4)},
                       diagnostic_image_copy_over_decode=round(copy / d, 3),
                       measure="replay_trace(output=NEW) (alpha-trace replay TRACE -o NEW), recorded config",
                       ablation={"overrides": ABLATION, "on_miss": "skip", "s": round(ablation[0], 4),
@@ -131,7 +151,8 @@ def main(argv: list[str] | None = None) -> int:
     for name, f in figures.items():
         seconds = f.get("check_s", f.get("replay_s"))
         print(f"{name} {f['value']:.3f} (target <= {f['target']}): {seconds:.3f} s over decode {f['baseline']:.3f} s "
-              f"({f['events']} events, {f['calls']} calls): {'holds' if f['holds'] else 'MISSES'}")
+              f"({f['events']} events, {f['calls']} calls; collector paused, as the CLI): "
+              f"{'holds' if f['holds'] else 'MISSES'}; with the collector on {f['collector_on']['value']:.3f}")
     a = figures["P4w"]["ablation"]
     print(f"ablation --set c=1.0 --on-miss skip -o NEW: {a['s']:.3f} s = {a['over_decode']:.3f} x decode "
           f"({a['cached']} cached, {a['skipped']} skipped, {a['nodes']} nodes)")
