@@ -263,17 +263,20 @@ def test_an_export_leaves_the_collector_alone(small_trace, tmp_path):
         if phase == "start":
             collections.append(info["generation"])
 
+    thresholds = gc.get_threshold()
+    gc.set_threshold(50)  # a small export allocates far more than 50 objects: collections must run inside it
     gc.callbacks.append(seen)
     try:
         assert gc.isenabled()
         export_rrd(small_trace, tmp_path / "a.rrd")
-        assert collections and gc.isenabled()
+        assert len(collections) > 20 and gc.isenabled()  # not merely at the edges of a pause
         gc.disable()  # a caller that turned it off keeps it off
         with pytest.raises(OutputError):
             export_rrd(small_trace, tmp_path)  # a folder
         assert not gc.isenabled()
     finally:
         gc.enable()
+        gc.set_threshold(*thresholds)
         gc.callbacks.remove(seen)
 
 
