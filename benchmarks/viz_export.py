@@ -5,7 +5,9 @@ nodes: ``alpha-trace run sim/writer/landscape-page --iterations 20 --expansion 8
 (without the dive, the paper's one expansion per iteration grows about 60); 26 iterations make about 1,000.
 
 Both sides are timed from the trace path to a flushed .rrd file, in the same process, interleaved
-and best of N (the machine may be shared): the export logs everything (tree snapshots, every node's
+and best of N (the machine may be shared), with the cyclic collector paused as ``alpha-trace view``
+pauses it (the export with the collector on, the library call in a process that keeps it, is
+reported beside): the export logs everything (tree snapshots, every node's
 screenshot with its action overlay, the trajectory, the text documents, time series, the event log);
 the baseline opens the trace, reads the ObservationCaptured events (only what it takes to know each
 node's screenshot), and logs each node's screenshot once (``rr.log`` of an ``EncodedImage``) at the
@@ -26,7 +28,7 @@ import tempfile
 import time
 from typing import Any
 
-__all__ = ["measure_p6", "export_once", "images_only", "images_columns", "decode_only", "TARGET"]
+__all__ = ["measure_p6", "export_once", "images_only", "images_columns", "decode_only", "paused", "TARGET"]
 
 TARGET = 2.0
 
@@ -80,6 +82,17 @@ def export_once(trace_path: str, rrd_path: str) -> dict[str, Any]:
     return export_rrd(trace_path, rrd_path)
 
 
+def paused(fn: Any) -> Any:
+    """``fn`` run as ``alpha-trace view --save`` runs the export: with the cyclic collector paused
+    (alpha_trace/cli/viewing.py). Both sides of the figure are timed this way."""
+    from alpha_trace.gcpause import collector_paused
+
+    def run(*args: Any) -> Any:
+        with collector_paused():
+            return fn(*args)
+    return run
+
+
 def _timed(fn: Any, *args: Any) -> tuple[float, float, float, Any]:
     """Wall-clock seconds, CPU seconds (all of this process's threads, Rerun's encoder among them) and
     the main thread's CPU seconds (the Python side alone: the least moved by other processes)."""
@@ -103,14 +116,16 @@ def measure_p6(trace_path: str | os.PathLike[str], *, repeat: int = 3) -> dict[s
         images_only(trace, img_rrd)
         columned: list[float] = []
         exports, baselines, export_cpu, images_cpu, export_main, images_main, decodes = [], [], [], [], [], [], []
+        collector_on: list[float] = []
         counts: dict[str, Any] = {}
         shots = 0
         for _ in range(repeat):
-            t, c, m, counts = _timed(export_once, trace, exp_rrd)
+            t, c, m, counts = _timed(paused(export_once), trace, exp_rrd)
             exports.append(t)
             export_cpu.append(c)
             export_main.append(m)
-            t, c, m, shots = _timed(images_only, trace, img_rrd)
+            collector_on.append(_timed(export_once, trace, exp_rrd)[0])
+            t, c, m, shots = _timed(paused(images_only), trace, img_rrd)
             baselines.append(t)
             images_cpu.append(c)
             images_main.append(m)
@@ -131,7 +146,9 @@ def measure_p6(trace_path: str | os.PathLike[str], *, repeat: int = 3) -> dict[s
             "decode_s": round(min(decodes), 3), "floor_ratio": round((images_s + min(decodes)) / images_s, 2),
             "json_decoder": json_decoder, "images_columns_s": round(min(columned), 3),
             "columns_ratio": round(export_s / min(columned), 2),
-            "all_export_s": [round(x, 3) for x in exports], "all_images_s": [round(x, 3) for x in baselines]}
+            "all_export_s": [round(x, 3) for x in exports], "all_images_s": [round(x, 3) for x in baselines],
+            "collector_on_export_s": round(min(collector_on), 3),
+            "collector_on_ratio": round(min(collector_on) / images_s, 2)}
 
 
 def main() -> None:
@@ -150,8 +167,10 @@ def main() -> None:
           "  (main thread CPU)")
     print(f"columns    {r['images_columns_s']:.3f} s  (the same screenshots in one send_columns): "
           f"export ÷ that = {r['columns_ratio']:.2f}")
-    print(f"P6 ratio   {r['ratio']:.2f}  (wall clock, best of {args.repeat}; target <= {TARGET}: "
-          f"{'ok' if r['ok'] else 'MISSED'})")
+    print(f"collector  export with the collector on (the library call in a process that keeps it on): "
+          f"{r['collector_on_export_s']:.3f} s, ratio {r['collector_on_ratio']:.2f}")
+    print(f"P6 ratio   {r['ratio']:.2f}  (wall clock, best of {args.repeat}, both sides as `view --save` runs them, "
+          f"collector paused; target <= {TARGET}: {'ok' if r['ok'] else 'MISSED'})")
 
 
 if __name__ == "__main__":
