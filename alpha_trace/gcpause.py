@@ -2,7 +2,8 @@
 
 The library never calls it: the collector is process-wide, and a notebook or a test runner that
 calls ``TraceReader.events()`` or ``replay_trace`` must not find it switched. A program that owns
-its process (a script, the caller of a batch job) can wrap its own work in it.
+its process (a script, the caller of a batch job) can wrap its own work in it, as the CLI's
+``check``, ``replay`` (from the trace alone) and ``view`` do.
 """
 
 from __future__ import annotations
