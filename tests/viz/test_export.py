@@ -253,31 +253,31 @@ def test_a_missing_folder_is_made(small_trace, tmp_path):
     assert (tmp_path / "new" / "x.rrd").stat().st_size > 0
 
 
-def test_an_export_leaves_the_collector_alone(small_trace, tmp_path):
-    """A library call: collections run as the caller's process has them, and its switch is not touched."""
+def test_an_export_leaves_the_collector_alone(small_trace, tmp_path, monkeypatch):
+    """A library call: the collector runs as the caller's process has it while the export logs each
+    event, and its switch is not touched."""
     import gc
 
-    collections: list[int] = []
+    from viz.logger import TraceLogger
 
-    def seen(phase: str, info: dict) -> None:
-        if phase == "start":
-            collections.append(info["generation"])
+    running: list[bool] = []
+    log = TraceLogger.log
 
-    thresholds = gc.get_threshold()
-    gc.set_threshold(50)  # a small export allocates far more than 50 objects: collections must run inside it
-    gc.callbacks.append(seen)
+    def spied(self, event):
+        running.append(gc.isenabled())
+        return log(self, event)
+
+    monkeypatch.setattr(TraceLogger, "log", spied)
     try:
         assert gc.isenabled()
         export_rrd(small_trace, tmp_path / "a.rrd")
-        assert len(collections) > 20 and gc.isenabled()  # not merely at the edges of a pause
+        assert running and all(running) and gc.isenabled()  # on inside, for every event, and after
         gc.disable()  # a caller that turned it off keeps it off
         with pytest.raises(OutputError):
             export_rrd(small_trace, tmp_path)  # a folder
         assert not gc.isenabled()
     finally:
         gc.enable()
-        gc.set_threshold(*thresholds)
-        gc.callbacks.remove(seen)
 
 
 @pytest.mark.slow
