@@ -22,7 +22,8 @@ def from_trace_alone(on_miss: str = "error", env: str = "recorded") -> AbstractC
     model or environment keeps the collector running; the library itself never pauses it."""
     from alpha_trace.gcpause import collector_paused
 
-    return collector_paused() if on_miss != "live" and env == "recorded" else nullcontext()
+    alone = on_miss.strip().lower() != "live" and env.strip().lower() == "recorded"  # as OnMiss/EnvMode parse them
+    return collector_paused() if alone else nullcontext()
 
 
 @app.command("replay")

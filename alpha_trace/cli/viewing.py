@@ -38,8 +38,8 @@ def view_command(
     """
     try:
         from alpha_trace.errors import UsageError
-        from alpha_trace.outputs import writable_file
         from alpha_trace.gcpause import collector_paused
+        from alpha_trace.outputs import writable_file
         from viz.export import export_rrd
         from viz.viewer import choose_view, open_command, serve_rrd, spawn_rrd
 

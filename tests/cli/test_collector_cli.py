@@ -40,7 +40,9 @@ def test_check_runs_with_the_collector_paused_and_restores_it(monkeypatch):
 
 
 @pytest.mark.parametrize("extra,paused", [([], True), (["--on-miss", "skip"], True),
-                                          (["--on-miss", "live", "--llm", "scripted"], False)])
+                                          (["--on-miss", "live", "--llm", "scripted"], False),
+                                          (["--on-miss", "LIVE", "--llm", "scripted"], False),
+                                          (["--env", "live"], False)])
 def test_replay_pauses_only_when_it_runs_from_the_trace_alone(monkeypatch, tmp_path, extra, paused):
     import replay.replayer
 
