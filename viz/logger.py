@@ -33,6 +33,10 @@ TREE_GROWTH = 32  # batch: an iteration's tree snapshot is kept once the tree gr
 class TraceLogger:
     """Logs events to a RecordingStream as they come.
 
+    It keeps of the events only what it still has to show: each expansion's calls until its documents
+    are written, the observations (for the trajectory), and the events the findings read
+    (``findings_events``, ``viz.findings.read_by_detectors``); not every call with its prompts.
+
     Args:
         rec: the recording to log to.
         images: returns the encoded bytes and media type of a screenshot hash (None if unknown).
