@@ -113,10 +113,9 @@ def measure_p4_split(trace: str | Path, *, repeats: int = 3) -> dict[str, dict[s
         out.unlink()
         with collector_paused():
             seconds, ablated = _timed(replay_trace, trace, overrides=ABLATION, on_miss="skip", output=out)
+            copy = statistics.median(_image_copy_s(trace, Path(tmp) / "images.mcap") for _ in range(repeats))
         ablation.append(seconds)
         written_bytes = out.stat().st_size
-        with collector_paused():
-            copy = statistics.median(_image_copy_s(trace, Path(tmp) / "images.mcap") for _ in range(repeats))
     if checked is None or not checked.identical:
         raise RuntimeError(f"{trace} does not replay identically: {checked.describe() if checked else 'no run'}")
     decode, check, write = times[True]

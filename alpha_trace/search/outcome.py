@@ -96,10 +96,11 @@ class Scoreboard:
         heap = self._leaves
         while heap:
             neg_q, _order, node = heap[0]
-            if tree.nodes.get(node.id) is node and not node.children and -neg_q == node.q:
+            alive = tree.nodes.get(node.id) is node
+            if alive and not node.children and -neg_q == node.q:
                 return node.q
             heapq.heappop(heap)
-            if tree.nodes.get(node.id) is node and node.q != -neg_q:  # its Q moved: keep it at the new one
+            if alive and node.q != -neg_q:  # its Q moved: keep it at the new one
                 heapq.heappush(heap, (-node.q, next(self._order), node))
         return -math.inf
 
