@@ -322,8 +322,41 @@ def _converter(tp: Any) -> _Converter | None:
 
 
 def _dataclass_decoder(cls: type) -> _Converter:
+    """A function building ``cls`` from its JSON dict, written out once for the class: each field read
+    by name (a missing one takes its default, or raises KeyError when it has none; unknown keys are
+    ignored), converted, and stored through its slot, as the frozen dataclass's ``__init__`` would
+    store it. Building the keyword dict and going through ``__init__`` was most of decoding an event."""
     hints = typing.get_type_hints(cls)
-    plan = [(f.name, _converter(hints[f.name])) for f in dataclasses.fields(cls)]
+    fields = dataclasses.fields(cls)
+    if hasattr(cls, "__post_init__") or not all(f.init for f in fields) or "__slots__" not in cls.__dict__:
+        return _keyword_decoder(cls, hints)
+    ns: dict[str, Any] = {"_new": object.__new__, "_cls": cls, "_M": _MISSING}
+    body = ["def build(d):", "    o = _new(_cls)", "    get = d.get"]
+    for i, f in enumerate(fields):
+        ns[f"_s{i}"] = getattr(cls, f.name).__set__  # the slot's own setter: a frozen class refuses setattr
+        if f.default is not dataclasses.MISSING:
+            ns[f"_d{i}"], default = f.default, f"_d{i}"
+        elif f.default_factory is not dataclasses.MISSING:
+            ns[f"_d{i}"], default = f.default_factory, f"_d{i}()"
+        else:
+            default = None
+        if default is None:
+            value = f"d[{f.name!r}]"
+        else:
+            body.append(f"    v = get({f.name!r}, _M)")
+            value = f"({default} if v is _M else v)"
+        conv = _converter(hints[f.name])
+        if conv is not None:
+            ns[f"_c{i}"], value = conv, f"_c{i}({value})"
+        body.append(f"    _s{i}(o, {value})")
+    body.append("    return o")
+    exec("\n".join(body), ns)  # noqa: S102 - the text is made here from the class's own field names
+    return ns["build"]
+
+
+def _keyword_decoder(cls: type, hints: dict[str, Any]) -> _Converter:
+    """The general way, through ``__init__`` (a class with ``__post_init__`` or fields set after it)."""
+    plan = [(f.name, _converter(hints[f.name])) for f in dataclasses.fields(cls) if f.init]
 
     def build(value: dict[str, Any]) -> Any:
         return cls(**{name: (v if conv is None else conv(v)) for name, conv in plan
