@@ -20,13 +20,14 @@ from operator import attrgetter, itemgetter
 from typing import IO, Any
 
 from mcap.opcode import Opcode
-from mcap.records import (Attachment, AttachmentIndex, Channel, Chunk, ChunkIndex, Footer, Header, Message, Metadata,
+from mcap.records import (Attachment, AttachmentIndex, Channel, Chunk, ChunkIndex, Footer, Header, Metadata,
                           MetadataIndex, Schema, Statistics)
-from mcap.stream_reader import StreamReader, breakup_chunk
+from mcap.stream_reader import StreamReader
 from mcap.summary import Summary
 
 from recorder._layout import MAGIC, PARSE_ERRORS, ChunkRef, ImageRef, Layout, RawMessage, Unusable, parse, read_header
 from recorder import _salvage as salvage
+from recorder._chunks import chunk_messages
 from recorder.errors import CorruptChunkError, CorruptImageError, CorruptTraceError
 from recorder.well_known import TABLE_PREFIX
 
@@ -172,20 +173,17 @@ def _chunk_messages(f: IO[bytes], layout: Layout, index: ChunkIndex, wanted: set
     try:
         if len(record) < 9 or record[0] != Opcode.CHUNK:
             raise Unusable("the chunk index points elsewhere")
-        records = breakup_chunk(parse(Chunk, record[9:]), validate_crc=True)
+        messages = chunk_messages(parse(Chunk, record[9:]))
     except (Unusable, *PARSE_ERRORS) as exc:
         raise CorruptChunkError(layout.path, at, f"chunk fails its check ({exc})") from None
     out: list[RawMessage] = []
     start, end = index.message_start_time, index.message_end_time
-    for m in records:
-        if type(m) is not Message:
-            continue
-        cid = m.channel_id
+    for cid, sequence, log_time, data in messages:
         if cid in wanted:
-            if not start <= m.log_time <= end:
-                raise CorruptChunkError(layout.path, at, f"chunk holds a message at log time {m.log_time}, outside "
+            if not start <= log_time <= end:
+                raise CorruptChunkError(layout.path, at, f"chunk holds a message at log time {log_time}, outside "
                                         f"the times its index gives ({start} to {end})")
-            out.append(RawMessage(cid, m.log_time, m.sequence, m.data))
+            out.append(RawMessage(cid, log_time, sequence, data))
         elif cid not in layout.channels:
             raise CorruptChunkError(layout.path, at, f"chunk fails its check (a message on channel {cid}, "
                                     "which the summary does not name)")

@@ -174,7 +174,7 @@ def _chunked_file(path: Path, chunks: list[list[tuple[int, int]]], compression: 
 
 
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
-@given(_chunks, st.sets(st.sampled_from(_TOPICS), min_size=1), st.sampled_from([CompressionType.ZSTD, CompressionType.NONE]))
+@given(_chunks, st.sets(st.sampled_from(_TOPICS), min_size=1), st.sampled_from([CompressionType.ZSTD, CompressionType.NONE, CompressionType.LZ4]))
 @example([[(0, 5), (1, 5), (0, 3)], [(1, 5), (2, 4)], [(0, 5)]], {"/a", "/b", "/c"}, CompressionType.ZSTD)
 @example([[(0, 1), (0, 2)], [(1, 2), (1, 3)], [(2, 3)]], {"/a", "/c"}, CompressionType.NONE)
 def test_messages_come_in_the_order_of_the_librarys_log_time_merge(chunks, topics, compression):
