@@ -88,7 +88,10 @@ class Coverage:
 
     def served(self, purpose: str, source: str, *, failed: bool = False) -> None:
         with self._lock:
-            self._by_purpose.setdefault(purpose, Counter())[source] += 1
+            counts = self._by_purpose.get(purpose)
+            if counts is None:  # not setdefault: that makes a Counter for every call served
+                counts = self._by_purpose[purpose] = Counter()
+            counts[source] += 1
             self._failed += failed
 
     def failed_call(self) -> None:
