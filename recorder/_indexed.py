@@ -1,10 +1,11 @@
 """A trace file's layout: an intact file read through the mcap library (its summary, its chunks by topic, its
 images and metadata by index), a damaged one handed to the salvage scan.
 
-The library reads the summary (records of unknown kinds are skipped, bytes a known record has
-beyond its fields are ignored, as the MCAP specification says), the chunks that hold the wanted
-topics with their CRCs checked (put in log-time order here, as the library's merge would), and
-single records at the offsets the indexes give. Two checks the library leaves to its caller are made
+The summary's records (recorder._summary) and the chunks' (recorder._chunks) are parsed here as the
+MCAP specification lays them out, into the library's record classes (records of unknown kinds are
+skipped, bytes a known record has beyond its fields are ignored, as the specification says); the
+chunks that hold the wanted topics are read with their CRCs checked (put in log-time order here, as
+the library's merge would), and single records at the offsets the indexes give through the library. Two checks the library leaves to its caller are made
 here: the footer's CRC over the summary (a summary that fails it is not trusted: the caller scans the
 file instead) and an image's sha256 against its name.
 """
@@ -12,7 +13,6 @@ file instead) and an image's sha256 against its name.
 from __future__ import annotations
 
 import hashlib
-import io
 import os
 import zlib
 from collections.abc import Iterable, Iterator
@@ -20,14 +20,14 @@ from operator import attrgetter, itemgetter
 from typing import IO, Any
 
 from mcap.opcode import Opcode
-from mcap.records import (Attachment, AttachmentIndex, Channel, Chunk, ChunkIndex, Footer, Header, Metadata,
-                          MetadataIndex, Schema, Statistics)
+from mcap.records import Attachment, Chunk, ChunkIndex, Footer, Header, Metadata
 from mcap.stream_reader import StreamReader
 from mcap.summary import Summary
 
 from recorder._layout import MAGIC, PARSE_ERRORS, ChunkRef, ImageRef, Layout, RawMessage, Unusable, parse, read_header
 from recorder import _salvage as salvage
 from recorder._chunks import chunk_messages
+from recorder._summary import parse_summary
 from recorder.errors import CorruptChunkError, CorruptImageError, CorruptTraceError
 from recorder.well_known import TABLE_PREFIX
 
@@ -64,7 +64,7 @@ def _record_at(f: IO[bytes], size: int, offset: int) -> Any:  # noqa: ANN401 - a
 
 
 def _summary(f: IO[bytes], size: int, data_start: int) -> Summary:
-    """The summary section, its CRC (in the footer) checked, its records read by the library; raises
+    """The summary section, its CRC (in the footer) checked, its records parsed (recorder._summary); raises
     Unusable when it cannot be trusted."""
     if size < data_start + _FOOTER_LEN + 8:
         raise Unusable("the file ends before a footer")
@@ -83,21 +83,8 @@ def _summary(f: IO[bytes], size: int, data_start: int) -> Summary:
     raw = f.read(footer_at - footer.summary_start)
     if footer.summary_crc and footer.summary_crc != zlib.crc32(raw_footer[:25], zlib.crc32(raw)):
         raise Unusable("the summary fails its CRC")
-    summary = Summary()
     try:
-        for record in StreamReader(io.BytesIO(raw + raw_footer + MAGIC), skip_magic=True).records:
-            if isinstance(record, Schema):
-                summary.schemas[record.id] = record
-            elif isinstance(record, Channel):
-                summary.channels[record.id] = record
-            elif isinstance(record, ChunkIndex):
-                summary.chunk_indexes.append(record)
-            elif isinstance(record, AttachmentIndex):
-                summary.attachment_indexes.append(record)
-            elif isinstance(record, MetadataIndex):
-                summary.metadata_indexes.append(record)
-            elif isinstance(record, Statistics):
-                summary.statistics = record
+        summary = parse_summary(raw)
     except PARSE_ERRORS as exc:
         raise Unusable(f"the summary does not parse ({exc})") from None
     return summary
