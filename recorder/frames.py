@@ -6,6 +6,7 @@ import math
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from alpha_trace.events import (ActionExecuted, Event, IterationFinished, LLMCalled, NodeExpanded, NodeSelected,
@@ -33,16 +34,39 @@ SELECTION_COLUMNS = {"iteration": "int64", "seq": "int64", "depth": "int64", "pa
 
 
 def columns_frame(data: Mapping[str, Sequence[Any]], columns: dict[str, Any]) -> pd.DataFrame:
-    """A frame of ``columns`` (name -> dtype) from one value list per column."""
-    out = {}
+    """A frame of ``columns`` (name -> dtype) from one value list per column.
+
+    Each column is made as a numpy array of its dtype and the frame from those, not from a Series per
+    column (which pandas aligns on their indexes: 2.3 of the 2.9 ms a 990-row node table took).
+    Object columns are wrapped in an object Series, so that pandas keeps them as objects (None stays
+    None, tuples stay tuples) instead of inferring its string dtype.
+
+    Raises:
+        ValueError or TypeError: a value that is not of its column's dtype (a float or None in an
+        integer column, text in a float one).
+    """
+    out: dict[str, Any] = {}
     for name, dtype in columns.items():
         values = data[name]
-        if dtype == "float64":  # None (e.g. an unselectable child's UCT) becomes NaN
-            values = [math.nan if v is None else v for v in values]
-        elif name in TUPLE_COLUMNS:  # stored as JSON lists
-            values = [tuple(v) if isinstance(v, list) else v for v in values]
-        out[name] = pd.Series(values, dtype=dtype)  # object columns keep None, not NaN
-    return pd.DataFrame(out, columns=list(columns))
+        if dtype is object:
+            if name in TUPLE_COLUMNS:  # stored as JSON lists
+                values = [tuple(v) if isinstance(v, list) else v for v in values]
+            out[name] = pd.Series(np.fromiter(values, dtype=object, count=len(values)), dtype=object, copy=False)
+        elif dtype == "float64":  # None (e.g. an unselectable child's UCT) becomes NaN
+            out[name] = np.array([math.nan if v is None else v for v in values], dtype=np.float64)
+        elif dtype == "int64":
+            out[name] = _integers(name, values)
+        else:
+            out[name] = np.array(values, dtype=dtype)
+    return pd.DataFrame(out, columns=list(columns), copy=False)
+
+
+def _integers(name: str, values: Sequence[Any]) -> np.ndarray:
+    """An int64 column; numpy alone would truncate a float to fit, as pandas does not."""
+    array = np.asarray(values)
+    if len(values) and array.dtype.kind not in "ib":
+        raise ValueError(f"column {name!r} holds values that are not integers (numpy makes them {array.dtype})")
+    return array.astype(np.int64, copy=False)
 
 
 def _frame(rows: Sequence[dict[str, Any]], columns: dict[str, Any]) -> pd.DataFrame:

@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
+import numpy as np
+import pandas as pd
 import pytest
 
 from alpha_trace.events import (ActionExecuted, Backpropagated, Candidate, CandidateStat, IterationFinished, LLMCalled,
                                 NodeEvaluated, NodeExpanded, NodeSelected, NodeUpdate, ObservationCaptured,
                                 RunFinished, RunStarted, SelectionStep)
 from recorder import McapRecorder, Redactor, TraceReader
+from recorder.frames import NODE_COLUMNS, SELECTION_COLUMNS, columns_frame
 
 H = {name: name * 64 for name in "abcdef"}  # fake hashes: frames never look at the bytes
 
@@ -135,3 +139,69 @@ def test_info_counts(reader):
     assert info.counts == {"events": 28, "nodes": 5, "llm_calls": 7, "iterations": 2, "screenshots": 14,
                            "unique_screenshots": 0}
     assert (info.outcome, info.stop_reason, info.task["domain"]) == ("success", "budget", "sim")
+
+
+# columns_frame builds each column as a numpy array; the frame must be the one a Series per column gave.
+def _series_per_column(data, columns):
+    import math
+
+    from recorder.frames import TUPLE_COLUMNS
+
+    out = {}
+    for name, dtype in columns.items():
+        values = data[name]
+        if dtype == "float64":
+            values = [math.nan if v is None else v for v in values]
+        elif name in TUPLE_COLUMNS:
+            values = [tuple(v) if isinstance(v, list) else v for v in values]
+        out[name] = pd.Series(values, dtype=dtype)
+    return pd.DataFrame(out, columns=list(columns))
+
+
+MIXED = {"id": "int64", "name": object, "path": object, "uct": "float64", "flag": bool}
+
+
+def _mixed(rows):
+    return {"id": [r[0] for r in rows], "name": [r[1] for r in rows], "path": [r[2] for r in rows],
+            "uct": [r[3] for r in rows], "flag": [r[4] for r in rows]}
+
+
+def test_columns_frame_keeps_objects_as_objects_and_none_as_nan_only_in_floats(monkeypatch):
+    import recorder.frames as frames_module
+
+    monkeypatch.setattr(frames_module, "TUPLE_COLUMNS", frozenset({"path"}))
+    data = _mixed([(1, "1.2", ["a", "b"], None, True), (2, None, ("c",), 0.5, False), (3, "x", None, 2.0, True)])
+    frame = frames_module.columns_frame(data, MIXED)
+    assert frame.equals(_series_per_column(data, MIXED))
+    assert frame.dtypes.tolist() == [np.dtype("int64"), np.dtype(object), np.dtype(object), np.dtype("float64"),
+                                     np.dtype(bool)]
+    assert frame["name"].tolist() == ["1.2", None, "x"]  # None, not NaN, and not pandas' string dtype
+    assert frame["path"].tolist() == [("a", "b"), ("c",), None]
+    assert math.isnan(frame["uct"][0]) and frame["uct"][1] == 0.5
+
+
+def test_columns_frame_of_no_rows_has_every_column_and_dtype():
+    frame = columns_frame({name: [] for name in NODE_COLUMNS}, NODE_COLUMNS)
+    assert list(frame.columns) == list(NODE_COLUMNS) and len(frame) == 0
+    assert frame.dtypes.tolist() == _series_per_column({n: [] for n in NODE_COLUMNS}, NODE_COLUMNS).dtypes.tolist()
+
+
+@pytest.mark.parametrize("bad, error", [(1.5, ValueError), (None, (TypeError, ValueError)), ("7", ValueError),
+                                        (2**63, ValueError)])
+def test_an_integer_column_refuses_what_is_not_an_int64(bad, error):
+    with pytest.raises(error):
+        columns_frame(_mixed([(1, "a", None, 0.0, True), (bad, "b", None, 0.0, True)]), MIXED)
+
+
+@pytest.mark.parametrize("name", ["nodes", "calls", "iterations", "selections", "code"])
+def test_every_sample_runs_table_is_the_frame_a_series_per_column_gives(name):
+    from recorder._tables import TABLES
+    from recorder.code_table import CODE_COLUMNS
+
+    columns = {**TABLES, "selections": SELECTION_COLUMNS, "code": CODE_COLUMNS}[name]
+    for path in sorted((Path(__file__).parents[2] / "sample_runs").glob("*.mcap")):
+        frame = getattr(TraceReader(path), name)()
+        data = {c: [list(v) if isinstance(v, tuple) else (None if isinstance(v, float) and math.isnan(v) else v)
+                    for v in frame[c].tolist()] for c in columns}
+        assert frame.equals(_series_per_column(data, columns)), path.name
+        assert frame.dtypes.tolist() == _series_per_column(data, columns).dtypes.tolist()
