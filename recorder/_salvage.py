@@ -18,6 +18,7 @@ import zstandard
 from mcap.opcode import Opcode
 from mcap.records import Attachment, Channel, Header, Message, MessageIndex, Metadata, Schema
 
+from recorder._framing import MESSAGE_HEAD, RECORD_HEAD, records
 from recorder._layout import PARSE_ERRORS, ChunkRef, Damage, ImageRef, Layout, RawMessage, Unusable, parse
 from recorder.well_known import TABLE_PREFIX
 
@@ -25,8 +26,6 @@ __all__ = ["scan"]
 
 _MAX_CHUNK = 1 << 31  # refuse to inflate a chunk that claims more than 2 GiB
 _CHUNK_HEAD = struct.Struct("<QQQII")  # start time, end time, uncompressed size, CRC, compression length
-_RECORD_HEAD = struct.Struct("<BQ")
-_MESSAGE_HEAD = struct.Struct("<HIQQ")  # channel id, sequence, log time, publish time
 
 
 def _inflate(body: bytes) -> bytes:
@@ -61,21 +60,14 @@ def _chunk_messages(body: bytes, schemas: dict, channels: dict) -> list[RawMessa
     """The messages of a chunk record's body; schema and channel records update ``schemas`` and ``channels``."""
     data = memoryview(_inflate(body))
     out: list[RawMessage] = []
-    pos, end = 0, len(data)
-    while pos < end:
-        if end - pos < 9:
-            raise Unusable("chunk ends inside a record header")
-        opcode, length = _RECORD_HEAD.unpack_from(data, pos)
-        start, pos = pos + 9, pos + 9 + length
-        if pos > end:
-            raise Unusable("a record runs past the end of its chunk")
+    for opcode, start, pos in records(data, "the chunk"):  # a ValueError from the framing: the chunk fails
         if opcode == Opcode.MESSAGE:
-            if length < _MESSAGE_HEAD.size:
+            if pos - start < MESSAGE_HEAD.size:
                 raise Unusable("a message record is too short")
-            channel, sequence, log_time, _publish = _MESSAGE_HEAD.unpack_from(data, start)
+            channel, sequence, log_time, _publish = MESSAGE_HEAD.unpack_from(data, start)
             if channel not in channels:
                 raise Unusable(f"message on unknown channel {channel}")
-            out.append(RawMessage(channel, log_time, sequence, bytes(data[start + _MESSAGE_HEAD.size:pos])))
+            out.append(RawMessage(channel, log_time, sequence, bytes(data[start + MESSAGE_HEAD.size:pos])))
         elif opcode == Opcode.SCHEMA:
             record = parse(Schema, bytes(data[start:pos]))
             schemas[record.id] = record
@@ -117,7 +109,7 @@ def scan(f: IO[bytes], path: str, size: int, data_start: int, header: Header, wh
         if len(head) < 9:
             damage = Damage("truncated", pos, size - pos, why or "the file ends early", False)
             break
-        opcode, length = _RECORD_HEAD.unpack(head)
+        opcode, length = RECORD_HEAD.unpack(head)
         if opcode in _SUMMARY_KINDS:  # known, but never in a data section: the framing is lost
             damage = Damage("corrupt", pos, size - pos, f"unexpected record opcode {opcode:#x}", False)
             break

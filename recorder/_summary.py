@@ -18,11 +18,11 @@ from mcap.opcode import Opcode
 from mcap.records import AttachmentIndex, Channel, ChunkIndex, MetadataIndex, Schema, Statistics
 from mcap.summary import Summary
 
+from recorder._framing import records
 from recorder._layout import parse
 
 __all__ = ["parse_summary"]
 
-_RECORD = struct.Struct("<BQ")  # opcode, length
 _CHUNK_INDEX = struct.Struct("<QQQQI")  # message start/end time, chunk start offset, chunk length, offsets' bytes
 _CHANNEL_OFFSET = struct.Struct("<HQ")
 _U32, _U64, _U64_PAIR = struct.Struct("<I"), struct.Struct("<Q"), struct.Struct("<QQ")
@@ -80,21 +80,15 @@ def parse_summary(raw: bytes) -> Summary:
     """
     summary = Summary()
     chunks, images, metadata = summary.chunk_indexes, summary.attachment_indexes, summary.metadata_indexes
-    pos, size = 0, len(raw)
-    while pos < size:
-        opcode, length = _RECORD.unpack_from(raw, pos)
-        start = pos + 9
-        pos = start + length
-        if pos > size:
-            raise ValueError(f"a record at byte {start - 9} of the summary runs past its end")
+    for opcode, start, end in records(raw, "the summary"):
         if opcode == _ATTACHMENT_INDEX_OP:
-            images.append(_attachment_index(raw[start:pos]))
+            images.append(_attachment_index(raw[start:end]))
         elif opcode == _CHUNK_INDEX_OP:
-            chunks.append(_chunk_index(raw[start:pos]))
+            chunks.append(_chunk_index(raw[start:end]))
         elif opcode == _METADATA_INDEX_OP:
-            metadata.append(_metadata_index(raw[start:pos]))
+            metadata.append(_metadata_index(raw[start:end]))
         elif opcode in _BY_LIBRARY:
-            record = parse(_BY_LIBRARY[opcode], raw[start:pos])
+            record = parse(_BY_LIBRARY[opcode], raw[start:end])
             if isinstance(record, Schema):
                 summary.schemas[record.id] = record
             elif isinstance(record, Channel):
