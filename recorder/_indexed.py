@@ -1,11 +1,12 @@
-"""A trace file's layout: an intact file read through the mcap library (its summary, its chunks by topic, its
-images and metadata by index), a damaged one handed to the salvage scan.
+"""A trace file's layout: an intact file read by its summary (its chunks by topic, its images and metadata by
+index), a damaged one handed to the salvage scan.
 
-The summary's records (recorder._summary) and the chunks' (recorder._chunks) are parsed here as the
-MCAP specification lays them out, into the library's record classes (records of unknown kinds are
-skipped, bytes a known record has beyond its fields are ignored, as the specification says); the
-chunks that hold the wanted topics are read with their CRCs checked (put in log-time order here, as
-the library's merge would), and single records at the offsets the indexes give through the library. Two checks the library leaves to its caller are made
+The summary's records (recorder._summary) and the chunks' (recorder._chunks) are parsed as the MCAP
+specification lays them out, into the mcap library's record classes (records of unknown kinds are
+skipped, bytes a known record has beyond its fields are ignored, as the specification says). Only the
+chunks that hold the wanted topics are read, their CRCs checked, their messages put in log-time order
+(as the library's merge would); single records at the offsets the indexes give go through the library.
+Two checks the library leaves to its caller are made
 here: the footer's CRC over the summary (a summary that fails it is not trusted: the caller scans the
 file instead) and an image's sha256 against its name.
 """

@@ -60,19 +60,19 @@ def _chunk_messages(body: bytes, schemas: dict, channels: dict) -> list[RawMessa
     """The messages of a chunk record's body; schema and channel records update ``schemas`` and ``channels``."""
     data = memoryview(_inflate(body))
     out: list[RawMessage] = []
-    for opcode, start, pos in records(data, "the chunk"):  # a ValueError from the framing: the chunk fails
+    for opcode, start, end in records(data, "the chunk"):  # a ValueError from the framing: the chunk fails
         if opcode == Opcode.MESSAGE:
-            if pos - start < MESSAGE_HEAD.size:
+            if end - start < MESSAGE_HEAD.size:
                 raise Unusable("a message record is too short")
             channel, sequence, log_time, _publish = MESSAGE_HEAD.unpack_from(data, start)
             if channel not in channels:
                 raise Unusable(f"message on unknown channel {channel}")
-            out.append(RawMessage(channel, log_time, sequence, bytes(data[start + MESSAGE_HEAD.size:pos])))
+            out.append(RawMessage(channel, log_time, sequence, bytes(data[start + MESSAGE_HEAD.size:end])))
         elif opcode == Opcode.SCHEMA:
-            record = parse(Schema, bytes(data[start:pos]))
+            record = parse(Schema, bytes(data[start:end]))
             schemas[record.id] = record
         elif opcode == Opcode.CHANNEL:
-            record = parse(Channel, bytes(data[start:pos]))
+            record = parse(Channel, bytes(data[start:end]))
             channels[record.id] = record
     return out
 
