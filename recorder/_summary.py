@@ -43,14 +43,15 @@ def _string(body: bytes, pos: int) -> tuple[str, int]:
 
 def _chunk_index(body: bytes) -> ChunkIndex:
     start, end, offset, length, offsets_len = _CHUNK_INDEX.unpack_from(body, 0)
-    pos, stop = 36, 36 + offsets_len
-    if offsets_len % 10 or stop > len(body):
+    pos = _CHUNK_INDEX.size
+    stop = pos + offsets_len
+    if offsets_len % _CHANNEL_OFFSET.size or stop > len(body):
         raise ValueError(f"a chunk index's message index offsets ({offsets_len} bytes) do not fit its record")
     offsets = {}
     while pos < stop:
         channel, at = _CHANNEL_OFFSET.unpack_from(body, pos)
         offsets[channel] = at
-        pos += 10
+        pos += _CHANNEL_OFFSET.size
     (index_length,) = _U64.unpack_from(body, pos)
     compression, pos = _string(body, pos + 8)
     compressed, uncompressed = _U64_PAIR.unpack_from(body, pos)
@@ -61,7 +62,7 @@ def _chunk_index(body: bytes) -> ChunkIndex:
 
 def _attachment_index(body: bytes) -> AttachmentIndex:
     offset, length, log_time, create_time, data_size = _ATTACHMENT_INDEX.unpack_from(body, 0)
-    name, pos = _string(body, 40)
+    name, pos = _string(body, _ATTACHMENT_INDEX.size)
     media_type, _ = _string(body, pos)
     return AttachmentIndex(offset=offset, length=length, log_time=log_time, create_time=create_time,
                            data_size=data_size, name=name, media_type=media_type)
@@ -69,7 +70,7 @@ def _attachment_index(body: bytes) -> AttachmentIndex:
 
 def _metadata_index(body: bytes) -> MetadataIndex:
     offset, length = _METADATA_INDEX.unpack_from(body, 0)
-    return MetadataIndex(offset=offset, length=length, name=_string(body, 16)[0])
+    return MetadataIndex(offset=offset, length=length, name=_string(body, _METADATA_INDEX.size)[0])
 
 
 def parse_summary(raw: bytes) -> Summary:
