@@ -14,11 +14,11 @@ from the stored source). Traces store the recipe only, never the drawn bytes.
 from __future__ import annotations
 
 import hashlib
-import json
 import threading
 from collections.abc import Callable, Iterator, Mapping
 from typing import Any, NamedTuple
 
+from alpha_trace.canonical import canonical_json
 from alpha_trace.env import sha256_hex
 from alpha_trace.errors import DerivedImageError
 from alpha_trace.marks import MARKS_VERSION, ZOOM_RADIUS, ZOOM_SCALE, draw_marks, pointer_marks, zoom_crop
@@ -29,7 +29,6 @@ __all__ = ["DERIVED_OPS", "PNG", "DerivedImage", "ImageTable", "mark_recipe", "z
 
 DERIVED_OPS = ("mark", "zoom")
 PNG = "image/png"
-_CANONICAL = json.JSONEncoder(sort_keys=True, separators=(",", ":"), ensure_ascii=False)
 
 
 class DerivedImage(NamedTuple):
@@ -56,9 +55,8 @@ def zoom_recipe(source: str, point: tuple[int, int], radius: int = ZOOM_RADIUS,
 
 
 def recipe_digest(recipe: Mapping[str, Any]) -> str:
-    """sha256 of the canonical JSON of a recipe: the derived image's id."""
-    blob = _CANONICAL.encode(recipe)
-    return hashlib.sha256(blob.encode("utf-8")).hexdigest()
+    """sha256 of the canonical JSON of a recipe (``alpha_trace.canonical``): the derived image's id."""
+    return hashlib.sha256(canonical_json(recipe)).hexdigest()
 
 
 def source_part(digest: str, media_type: str = PNG) -> dict[str, Any]:

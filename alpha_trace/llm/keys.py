@@ -3,23 +3,16 @@
 The key of a call is the sha256 of its canonical request. ``KEY_FIELDS`` lists what goes in,
 ``KEY_EXCLUDES`` what is left out on purpose, so a miss can be explained field by field.
 
-The canonical request is ``json.dumps(sort_keys=True, separators=(",", ":"), ensure_ascii=False)`` in
-UTF-8. orjson writes the same bytes about five times faster for the values a request holds (strings
-of any code point, integers within 64 bits, booleans, None, dicts with string keys, lists and tuples)
-but not for every float (``1e-05`` as ``0.00001``, NaN as null): a request is encoded by orjson only
-when its every value is of those types and every float is one orjson writes as ``float.__repr__``
-does; anything else, or anything orjson refuses, takes the standard encoder.
+The canonical request is written by ``alpha_trace.canonical.canonical_json``: ``json.dumps(sort_keys=True,
+separators=(",", ":"), ensure_ascii=False)`` in UTF-8, by orjson where it gives the same bytes.
 """
 
 from __future__ import annotations
 
 import hashlib
-import json
-import math
 from typing import Any, Mapping
 
-import orjson
-
+from alpha_trace.canonical import canonical_json
 from alpha_trace.llm.types import LLMRequest
 
 __all__ = ["KEY_FIELDS", "KEY_EXCLUDES", "canonical_request", "key_params", "call_key", "derive_seed"]
@@ -27,43 +20,6 @@ __all__ = ["KEY_FIELDS", "KEY_EXCLUDES", "canonical_request", "key_params", "cal
 KEY_FIELDS = ("model", "messages", "params", "purpose", "sample")
 # Left out of the key: how a call is transported, never what is asked.
 KEY_EXCLUDES = ("timeout", "retries", "max_retries", "base_url", "api_key", "request_id", "headers", "images")
-
-
-# json.dumps(sort_keys=True, separators=(",", ":"), ensure_ascii=False), without building an encoder per call
-_CANONICAL = json.JSONEncoder(sort_keys=True, separators=(",", ":"), ensure_ascii=False)
-
-
-_EXACT = (str, int, bool, type(None))
-
-
-def _float_alike(value: float) -> bool:
-    return math.isfinite(value) and orjson.dumps(value) == float.__repr__(value).encode("ascii")
-
-
-def _orjson_alike(value: Any) -> bool:
-    """Whether orjson writes ``value`` byte for byte as the standard encoder does (when it writes it at all)."""
-    t = type(value)
-    if t is dict:
-        value = value.values()
-    elif t is not list and t is not tuple:
-        return t in _EXACT or (t is float and _float_alike(value))
-    for v in value:
-        tv = type(v)
-        if tv is str or tv is int or tv is bool or v is None:
-            continue
-        if not _orjson_alike(v):
-            return False
-    return True
-
-
-def _canonical_json(canonical: dict[str, Any]) -> bytes:
-    """The canonical request's JSON in UTF-8."""
-    if _orjson_alike(canonical):
-        try:
-            return orjson.dumps(canonical, option=orjson.OPT_SORT_KEYS)
-        except TypeError:  # a key that is not a string, an integer beyond 64 bits, a lone surrogate
-            pass
-    return _CANONICAL.encode(canonical).encode("utf-8")
 
 
 def key_params(params: Mapping[str, Any]) -> dict[str, Any]:
@@ -91,7 +47,7 @@ def call_key(request: LLMRequest) -> str:
     """
     key = request._key
     if key is None:
-        key = hashlib.sha256(_canonical_json(canonical_request(request))).hexdigest()
+        key = hashlib.sha256(canonical_json(canonical_request(request))).hexdigest()
         object.__setattr__(request, "_key", key)
     return key
 
