@@ -4,7 +4,7 @@ from recorder.code_table import CODE_COLUMNS, code_frame
 from recorder.commands import (TABLE_FORMATS, TABLES, format_info, info_dict, recover_file, table_frame,
                                write_table)
 from recorder.errors import (CorruptChunkError, CorruptImageError, CorruptTraceError, ImageDigestError,
-                             NotATraceError, NotMcapError, RecorderClosedError, TraceError, TraceNotFoundError,
+                             NoReadableTracesError, NotATraceError, NotMcapError, RecorderClosedError, TraceError, TraceNotFoundError,
                              TraceWarning, TruncatedTraceError, TruncatedTraceWarning, UnknownScreenshotError,
                              UnsupportedSchemaError)
 from recorder.foxglove import export_foxglove
@@ -19,7 +19,8 @@ from recorder.recovery import RecoveryReport, recover
 from recorder.redaction import MIN_SECRET_LENGTH, REDACTED, SECRET_SUFFIXES, Redactor
 from recorder.schemas import compressed_image_schema, event_schema, event_schema_bytes, schema_name
 from recorder.stored import StoredImage
-from recorder.stats import MEAN_COLUMNS, RUN_COLUMNS, STATS_COLUMNS, runs_frame, stats_dict, stats_frame, trace_paths
+from recorder.stats import (MEAN_COLUMNS, RUN_COLUMNS, STATS_COLUMNS, Unreadable, runs_frame, stats_dict, stats_frame,
+                            trace_paths)
 from recorder.well_known import (FOXGLOVE_IMAGE_SCHEMA, FOXGLOVE_IMAGE_TOPIC, MESSAGE_ENCODING, PNG, PROFILE,
                                  RUN_METADATA, TABLE_PREFIX, SCHEMA_ENCODING, SCHEMA_PREFIX, SCHEMA_VERSION,
                                  SUPPORTED_SCHEMA_VERSIONS, TOPIC_PREFIX, header_profile, kind_of_topic,

@@ -35,6 +35,7 @@ __all__ = [
     "TraceNotFoundError",
     "NotATraceError",
     "NotMcapError",
+    "NoReadableTracesError",
     "UnsupportedSchemaError",
     "TruncatedTraceError",
     "CorruptTraceError",
@@ -97,6 +98,15 @@ class NotMcapError(NotATraceError):
         self.path, self.profile, self.reason = path, "", reason
         TraceError.__init__(self, f"{path} is not an MCAP file: {reason}",
                             hint="alpha-trace traces are the .mcap files written by `alpha-trace run`")
+
+
+class NoReadableTracesError(TraceError):
+    """None of the files given to read as traces is one (each was left out as unreadable)."""
+
+    def __init__(self, files: int, first: str) -> None:
+        self.files = files
+        super().__init__(f"the file given is not a readable trace: {first}" if files == 1 else
+                         f"none of the {files} files is a readable trace; the first: {first}")
 
 
 class UnsupportedSchemaError(TraceError, ValueError):

@@ -48,20 +48,45 @@ def table(
 
 @app.command()
 def stats(traces: List[Path] = typer.Argument(..., help="Traces or folders of traces."),
-          as_json: bool = typer.Option(False, "--json", help="Print JSON.")) -> None:
-    """Success per domain (like the paper's table 1) and mean cost per task."""
+          as_json: bool = typer.Option(False, "--json", help="Print JSON."),
+          quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress on stderr (a live line on a terminal, else a line per trace).")) -> None:
+    """Success per domain (like the paper's table 1) and mean cost per task.
+
+    A file that is no readable trace is named on stderr and left out, the others counted; then exit 1."""
+    unreadable: list = []  # recorder.stats.Unreadable, one per file left out
     try:
+        from alpha_trace.cli.progress import counted, display
         from recorder.commands import stats_dict, stats_frame
 
-        if as_json:
-            emit_json(stats_dict(traces))
-        else:
-            per_domain, means = stats_frame(traces)
-            typer.echo(per_domain.to_string(index=False))
-            typer.echo("")
-            typer.echo(means.to_string(index=False) if hasattr(means, "to_string") else str(means))
+        with display(quiet=quiet) as shown:
+            def progress(files):
+                return counted(files, shown, verb="stats")
+
+            if as_json:
+                data = stats_dict(traces, unreadable=unreadable, progress=progress)
+            else:
+                per_domain, means = stats_frame(traces, unreadable=unreadable, progress=progress)
     except AlphaTraceError as exc:
+        _name_unreadable(unreadable)
         fail(exc)
+        return
+    if as_json:
+        emit_json(data)
+    else:
+        typer.echo(per_domain.to_string(index=False))
+        typer.echo("")
+        typer.echo(means.to_string(index=False) if hasattr(means, "to_string") else str(means))
+    if unreadable:
+        _name_unreadable(unreadable)
+        n = len(unreadable)
+        typer.echo(f"error: {n} file{'s' if n != 1 else ''} left out of the counts, not {'' if n != 1 else 'a '}readable "
+                   f"trace{'s' if n != 1 else ''} (remove {'them' if n != 1 else 'it'}, or pass the traces alone)", err=True)
+        raise typer.Exit(1)
+
+
+def _name_unreadable(unreadable: list) -> None:
+    for u in unreadable:
+        typer.echo(f"skipped: {u.error}", err=True)
 
 
 @app.command()

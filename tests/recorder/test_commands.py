@@ -8,6 +8,7 @@ import importlib
 import io
 import json
 import pkgutil
+from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -19,6 +20,8 @@ from alpha_trace.events import ObservationCaptured, RunFinished, RunStarted
 from recorder import TraceReader, TruncatedTraceWarning
 from recorder.commands import (export_foxglove, format_info, info_dict, recover_file, stats_dict, stats_frame,
                                write_table)
+from recorder.errors import NoReadableTracesError, NotMcapError
+from recorder.stats import Unreadable
 from tests.recorder.trace_factory import Run, synthetic_run
 
 
@@ -152,3 +155,49 @@ def test_a_damaged_trace_warns_in_one_line_from_the_cli(traces, tmp_path, comman
     lines = done.stderr.splitlines()
     assert lines and all(line.startswith("warning: trace ") and "recover" in line for line in lines), lines
     assert "Warning:" not in done.stderr and ".py:" not in done.stderr
+
+
+@pytest.fixture
+def corpus_with_strays(traces, tmp_path):
+    """The three runs and, among them, an empty file, a text file and a folder, all named .mcap."""
+    folder = tmp_path / "corpus"
+    folder.mkdir()
+    for t in traces:
+        (folder / t.name).write_bytes(t.read_bytes())
+    (folder / "a-empty.mcap").write_bytes(b"")
+    (folder / "b-notes.mcap").write_text("not a trace\n")
+    (folder / "c-folder.mcap").mkdir()
+    return folder
+
+
+def test_stats_leaves_unreadable_files_out_when_asked_and_names_them(corpus_with_strays):
+    unreadable: list[Unreadable] = []
+    shown: list[list[str]] = []
+
+    def progress(files):
+        shown.append([f.name for f in files])
+        return files
+
+    per_domain, _ = stats_frame([corpus_with_strays], unreadable=unreadable, progress=progress)
+    assert per_domain["tasks"].tolist() == [2, 1, 3]  # the three runs, as without the strays
+    assert [Path(u.path).name for u in unreadable] == ["a-empty.mcap", "b-notes.mcap", "c-folder.mcap"]
+    assert "empty file" in unreadable[0].error and "MCAP magic" in unreadable[1].error
+    assert "is a directory" in unreadable[2].error
+    assert shown == [["a-empty.mcap", "b-notes.mcap", "c-folder.mcap", "run0.mcap", "run1.mcap", "run2.mcap"]]
+    data = stats_dict([corpus_with_strays], unreadable=[])
+    assert data["runs"] == 3 and [Path(u["path"]).name for u in data["unreadable"]] == [
+        "a-empty.mcap", "b-notes.mcap", "c-folder.mcap"]
+    assert "unreadable" not in stats_dict([corpus_with_strays / "run0.mcap"])
+
+
+def test_stats_without_the_list_stops_at_the_first_unreadable_file(corpus_with_strays):
+    with pytest.raises(NotMcapError, match="empty file"):
+        stats_frame([corpus_with_strays])
+
+
+def test_stats_when_no_file_is_a_trace(corpus_with_strays):
+    strays = [corpus_with_strays / "a-empty.mcap", corpus_with_strays / "b-notes.mcap"]
+    unreadable: list[Unreadable] = []
+    with pytest.raises(NoReadableTracesError, match="none of the 2 files is a readable trace; the first: .*empty file"):
+        stats_frame(strays, unreadable=unreadable)
+    assert len(unreadable) == 2
