@@ -4,9 +4,9 @@ from recorder.code_table import CODE_COLUMNS, code_frame
 from recorder.commands import (TABLE_FORMATS, TABLES, format_info, info_dict, recover_file, table_frame,
                                write_table)
 from recorder.errors import (CorruptChunkError, CorruptImageError, CorruptTraceError, ImageDigestError,
-                             NoReadableTracesError, NotATraceError, NotMcapError, RecorderClosedError, TraceError, TraceNotFoundError,
-                             TraceWarning, TruncatedTraceError, TruncatedTraceWarning, UnknownScreenshotError,
-                             UnsupportedSchemaError)
+                             NoReadableTracesError, NotATraceError, NotMcapError, RecorderClosedError, TraceError,
+                             TraceNotFoundError, TraceWarning, TruncatedTraceError, TruncatedTraceWarning,
+                             UnknownScreenshotError, UnsupportedSchemaError)
 from recorder.foxglove import export_foxglove
 from recorder.importers import (ImportedTrace, NotAResultsTreeError, OSWorldImportError, ResultsNotFoundError, TaskRun,
                                 action_text, find_task_dirs, import_osworld, import_task, read_task, task_events,

@@ -14,7 +14,8 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def _in_git_checkout() -> bool:
-    done = subprocess.run(["git", "-C", str(REPO), "rev-parse", "--is-inside-work-tree"], capture_output=True, text=True)
+    done = subprocess.run(["git", "-C", str(REPO), "rev-parse", "--is-inside-work-tree"], capture_output=True,
+                          text=True)
     return done.returncode == 0 and done.stdout.strip() == "true"
 
 

@@ -78,9 +78,10 @@ def stats(traces: List[Path] = typer.Argument(..., help="Traces or folders of tr
         typer.echo(means.to_string(index=False) if hasattr(means, "to_string") else str(means))
     if unreadable:
         _name_unreadable(unreadable)
-        n = len(unreadable)
-        typer.echo(f"error: {n} file{'s' if n != 1 else ''} left out of the counts, not {'' if n != 1 else 'a '}readable "
-                   f"trace{'s' if n != 1 else ''} (remove {'them' if n != 1 else 'it'}, or pass the traces alone)", err=True)
+        one = len(unreadable) == 1
+        what = "1 file left out of the counts, not a readable trace (remove it" if one else (
+            f"{len(unreadable)} files left out of the counts, not readable traces (remove them")
+        typer.echo(f"error: {what}, or pass the traces alone)", err=True)
         raise typer.Exit(1)
 
 

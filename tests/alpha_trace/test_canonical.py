@@ -30,12 +30,13 @@ def ours(value: object) -> tuple[str, object]:
         return "error", type(exc)
 
 
-texts = st.text(st.characters(codec="utf-8"), max_size=30) | st.sampled_from(["", '"\\', "\x00\x1f\x7f", "é😀\u2028"])
+texts = (st.text(st.characters(codec="utf-8"), max_size=30)
+         | st.sampled_from(["", '"\\', "\x00\x1f\x7f", "é😀\u2028"]))
 scalars = (texts | st.booleans() | st.none() | st.integers() | st.integers(2**63 - 2, 2**64 + 1)
            | st.floats(allow_nan=True, allow_infinity=True) | st.sampled_from([-0.0, 1e16, 1e-5, 1e-7, 0.7]))
 values = st.recursive(scalars, lambda inner: st.lists(inner, max_size=3) | st.tuples(inner, inner)
-                      | st.dictionaries(texts, inner, max_size=3) | st.dictionaries(st.integers(-2, 2), inner, max_size=2),
-                      max_leaves=10)
+                      | st.dictionaries(texts, inner, max_size=3)
+                      | st.dictionaries(st.integers(-2, 2), inner, max_size=2), max_leaves=10)
 
 
 @settings(max_examples=400, deadline=None)
@@ -57,7 +58,7 @@ def test_a_recipes_digest_is_the_sha256_of_its_standard_json(source, x, y, verb)
     for recipe in (zoom_recipe(source, (x, y)), mark_recipe(source, (f"{verb}({x}, {y})",)), {"op": "mark", "v": 1.5}):
         if recipe is None:
             continue
-        kind, blob = reference(recipe)
+        _, blob = reference(recipe)
         assert recipe_digest(recipe) == hashlib.sha256(blob).hexdigest()
 
 
