@@ -15,7 +15,7 @@ import time
 from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import TextIO, TypeVar
+from typing import Any, TextIO, TypeVar
 
 from alpha_trace.events import (
     Event,
@@ -26,7 +26,7 @@ from alpha_trace.events import (
 )
 from alpha_trace.sink import NullSink
 
-__all__ = ["Display", "SearchProgress", "below", "counted", "display", "per_trace", "search_progress"]
+__all__ = ["Display", "SearchProgress", "below", "counted", "display", "per_finished", "per_trace", "search_progress"]
 
 T = TypeVar("T")
 
@@ -229,6 +229,23 @@ def per_trace(shown: Display | None, *, verb: str = "check",
         return previous[0]
 
     return start
+
+
+def per_finished(shown: Display | None, *, verb: str = "check") -> Callable[[int, int, Any], None] | None:
+    """The hook ``check_traces`` calls as each trace checked in parallel ends: ``verb k/n done: path`` (a
+    line off a terminal; the live line on one), the result's own line following at the end."""
+    if shown is None:
+        return None
+    start = shown.clock()
+
+    def ended(count: int, total: int, result: Any) -> None:
+        text = f"{verb} {count}/{total} done: {result.path}"
+        if shown.live:
+            shown.status(lambda: f"{text}, {shown.clock() - start:.1f} s")
+        else:
+            shown.line(text)
+
+    return ended
 
 
 def counted(items: Iterable[T], shown: Display | None, *, verb: str, name: Callable[[T], str] = str) -> Iterator[T]:

@@ -86,17 +86,22 @@ def diff_command(a: Path = typer.Argument(..., help="A trace."), b: Path = typer
 @app.command("check")
 def check_command(paths: List[Path] = typer.Argument(..., help="Traces, or folders (every *.mcap under them)."),
                   workers: int = typer.Option(1, help="Parallel workers per replay."),
+                  jobs: int = typer.Option(1, "--jobs", "-j", help="Traces checked at once, each in a process of "
+                                           "its own (default 1: one after another, in this process)."),
                   as_json: bool = typer.Option(False, "--json", help="Print JSON."),
                   quiet: bool = typer.Option(False, "--quiet", "-q",
                                              help="No progress on stderr (a live line on a terminal, else a line per trace).")
                   ) -> None:
     """Regression test: every trace must replay identically under the current code (exit 1 otherwise)."""
     try:
-        from alpha_trace.cli.progress import display, per_trace
+        from alpha_trace.cli.progress import display, per_finished, per_trace
         from replay.check import check_traces
 
         with display(quiet=quiet) as shown, from_trace_alone():
-            results = check_traces(paths, workers=workers, progress=per_trace(shown))
+            if jobs == 1:
+                results = check_traces(paths, workers=workers, progress=per_trace(shown))
+            else:
+                results = check_traces(paths, workers=workers, jobs=jobs, finished=per_finished(shown))
     except AlphaTraceError as exc:
         fail(exc)
         return
