@@ -71,8 +71,11 @@ def measure_p6_against(rev: str = BEFORE_VIEWER, *, rounds: int = 9, repeat: int
     if rounds < 1 or repeat < 1:
         raise ValueError("rounds and repeat must be at least 1")
     repo = Path(repo or Path(__file__).resolve().parents[1])
-    commit = subprocess.run(["git", "-C", str(repo), "rev-parse", "--short", rev], check=True, capture_output=True,
-                            text=True).stdout.strip()
+    found = subprocess.run(["git", "-C", str(repo), "rev-parse", "--short", "--verify", "--quiet", f"{rev}^{{commit}}"],
+                           capture_output=True, text=True)
+    if found.returncode != 0:
+        raise ValueError(f"{rev!r} is not a commit of {repo} (give a commit, tag or branch its git history has)")
+    commit = found.stdout.strip()
     with tempfile.TemporaryDirectory(prefix="p6-against-") as tmp:
         old_root = _worktree(repo, commit, Path(tmp) / "old")
         try:
@@ -118,7 +121,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", dest="json_path", default=None, help="write what was measured here")
     ap.add_argument("--merge", default=None, help="a results.json whose sim.P6_against entry to replace")
     args = ap.parse_args(argv)
-    r = measure_p6_against(args.rev, rounds=args.rounds, repeat=args.repeat)
+    try:
+        r = measure_p6_against(args.rev, rounds=args.rounds, repeat=args.repeat)
+    except (ValueError, RuntimeError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
     for name in ("before", "now"):
         ratios = sorted(x["ratio"] for x in r[name]["runs"])
         print(f"{name:6s} {r['rev'] if name == 'before' else 'checkout':9s} median P6 {r[name]['median']:.2f} "

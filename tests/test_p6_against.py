@@ -40,6 +40,15 @@ def test_bad_counts_are_refused_before_anything_is_checked_out():
         measure_p6_against("HEAD", rounds=0)
 
 
+@pytest.mark.skipif(not _in_git_checkout(), reason="needs the repository's git history")
+def test_an_unknown_revision_is_one_line_and_exit_1(capsys):
+    from benchmarks.p6_against import main
+
+    assert main(["--rev", "no-such-revision", "--rounds", "1"]) == 1
+    assert capsys.readouterr().err == ("error: 'no-such-revision' is not a commit of "
+                                       f"{REPO} (give a commit, tag or branch its git history has)\n")
+
+
 def test_the_ratio_line_of_viz_export_is_what_is_parsed():
     line = "P6 ratio   3.82  (wall clock, best of 5, both sides as `view --save` runs them, collector paused; ...)"
     assert float(_RATIO.search("export     0.5 s\n" + line).group(1)) == 3.82
