@@ -46,7 +46,7 @@ def measure_check_jobs(traces: list[Path], *, rounds: int = 3, jobs: int = 2) ->
     from benchmarks.sweep_scaling import machine_ceiling
 
     if rounds < 1 or len(traces) < 2:
-        raise ValueError("at least one round and two traces")
+        raise ValueError(f"it takes at least one round and two traces ({rounds} rounds, {len(traces)} traces given)")
     _, reference = _timed_check(traces, 1)  # imports and the page cache are not the figure
     out = []
     for k in range(rounds):
@@ -82,7 +82,11 @@ def main(argv: list[str] | None = None) -> int:
             from benchmarks.sweep_scaling import record_traces
 
             traces = record_traces(tmp, count=args.count)
-        r = measure_check_jobs(traces, rounds=args.rounds)
+        try:
+            r = measure_check_jobs(traces, rounds=args.rounds)
+        except (ValueError, RuntimeError) as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 1
     for k, row in enumerate(r["rounds"], 1):
         print(f"round {k}: one by one {row['one_s']:.3f} s, {r['jobs']} at once {row['jobs_2_s']:.3f} s: "
               f"{row['speedup']:.2f}x; machine ceiling {row['ceiling']:.2f}x ({row['over_ceiling']:.2f} of it); "
