@@ -30,6 +30,7 @@ __all__ = [
     "LLMError",
     "DerivedImageError",
     "MissingDependencyError",
+    "failure_texts",
 ]
 
 
@@ -42,6 +43,22 @@ class AlphaTraceError(Exception):
     def __str__(self) -> str:  # one line, with the hint when there is one
         msg = Exception.__str__(self)  # never KeyError's quoting
         return f"{msg} ({self.hint})" if self.hint and self.hint not in msg else msg
+
+    @property
+    def summary(self) -> str:
+        """What failed, without what was looked up to explain it. An error whose message also reports what
+        it searched (a replay's miss names the nearest recordings) keeps only the failure here, the part a
+        replay of the same run reproduces whichever trace its cache was read from. By default the message."""
+        return str(self)
+
+
+def failure_texts(exc: BaseException) -> tuple[str, str | None]:
+    """What a run that ``exc`` ended records: its error (``Kind: summary``) and, when the full message says
+    more than the summary, that message as the error's detail (None otherwise)."""
+    kind = type(exc).__name__
+    full = f"{kind}: {exc}"
+    summary = f"{kind}: {exc.summary}" if isinstance(exc, AlphaTraceError) else full
+    return summary, (full if full != summary else None)
 
 
 class UsageError(AlphaTraceError, ValueError):

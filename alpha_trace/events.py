@@ -234,7 +234,10 @@ class RunFinished(Event):
     final_path: tuple[str, ...]
     final_actions: tuple[str, ...]
     totals: dict[str, Any]
-    error: str | None = None
+    error: str | None = None  # what ended the run (``Kind: summary``)
+    # the error's whole message when it says more (a miss's nearest recordings): it depends on what the
+    # replay's cache held, so comparisons leave it out
+    error_detail: str | None = None
 
 
 EVENT_TYPES: dict[str, type[Event]] = {
@@ -251,6 +254,7 @@ VOLATILE_FIELDS: dict[str, frozenset[str]] = {
     "LLMCalled": frozenset({"latency_s", "source"}),
     "ActionExecuted": frozenset({"duration_s"}),
     "CodeExecuted": frozenset({"duration_s"}),
+    "RunFinished": frozenset({"error_detail"}),
 }
 _VOLATILE_TOTALS = frozenset({"wall_s", "llm_latency_s", "by_source"})
 

@@ -10,10 +10,11 @@ from typing import Any
 
 from alpha_trace.events import IterationFinished
 from alpha_trace.outputs import writable_file
+from recorder._indexed import read_layout
 from recorder._output import TraceOutput
+from recorder._tables import TableCollector, write_tables
 from recorder.errors import TraceWarning
 from recorder.reader import TraceReader
-from recorder._tables import TableCollector, write_tables
 
 __all__ = ["RecoveryReport", "recover"]
 
@@ -52,6 +53,7 @@ def recover(broken: str | os.PathLike[str], fixed: str | os.PathLike[str]) -> Re
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", TraceWarning)
         reader = TraceReader(src, scan=True)
+        indexed = read_layout(src).damage is None  # the scan ignores the summary: was it whole too?
     layout = reader._layout  # noqa: SLF001 - same package: the copy needs log times and schemas
     tmp = dst.with_name(dst.name + ".partial")
     out = TraceOutput(tmp, profile=layout.profile)
@@ -78,4 +80,7 @@ def recover(broken: str | os.PathLike[str], fixed: str | os.PathLike[str]) -> Re
         last_iteration=max((e.iteration for e in events if isinstance(e, IterationFinished)), default=None),
         images=len(layout.images), complete=damage is None or damage.data_complete,
         lost_bytes=0 if damage is None or damage.data_complete else damage.lost_bytes,
-        detail="the data section was whole" if damage is None or damage.data_complete else damage.detail)
+        detail=("the source was already whole, its index too" if damage is None and indexed else
+                "the data section was whole; only the index was missing or damaged"
+                if damage is None or damage.data_complete else
+                damage.detail))

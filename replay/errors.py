@@ -65,7 +65,13 @@ class CacheMiss(ReplayError, KeyError):
             why += f"; nearest recorded (recorded != requested): {near}"
         elif not (recorded_skipped or played_out or recorded_failed):
             why += "; the cache holds no recorded calls"
-        super().__init__(f"cache miss: {purpose} call for {where}, key {key[:16]}{why}")
+        self._summary = f"cache miss: {purpose} call for {where}, key {key[:16]}"
+        super().__init__(self._summary + why)
+
+    @property
+    def summary(self) -> str:
+        """The call that missed; what the cache held near it, and why it has no answer, is the detail."""
+        return self._summary
 
 
 class EnvironmentMiss(ReplayError, KeyError):
@@ -76,8 +82,14 @@ class EnvironmentMiss(ReplayError, KeyError):
         self.hint = hint or "replay with --env live to run unseen actions, or --on-miss skip to abandon them"
         shown = " ; ".join(self.prefix[-3:]) or "(the reset state)"
         more = f"... {len(self.prefix) - 3} earlier actions ; " if len(self.prefix) > 3 else ""
-        super().__init__(f"environment miss: {trace} has no observation after {len(self.prefix)} actions "
-                         f"[{more}{shown}] (prefix {digest[:16]}; it records {known} prefixes)")
+        after = f"{len(self.prefix)} actions [{more}{shown}] (prefix {digest[:16]}"
+        self._summary = f"environment miss: no observation after {after})"
+        super().__init__(f"environment miss: {trace} has no observation after {after}; it records {known} prefixes)")
+
+    @property
+    def summary(self) -> str:
+        """The action prefix that missed; which trace was looked in, and how much it holds, is the detail."""
+        return self._summary
 
 
 class NotReplayableError(ReplayError, ValueError):

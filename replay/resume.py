@@ -94,7 +94,8 @@ def resume_plan(trace: PathLike, *, llm: str | None = None, base_url: str | None
     if finished is None:
         return ResumePlan(**common, state="has no RunFinished (the run was killed, or its file recovered)")
     if finished.stop_reason in RESUMABLE_STOPS or finished.outcome == "error":
-        state = "was interrupted" if finished.stop_reason == "interrupted" else f"ended in error: {finished.error}"
+        error = finished.error_detail or finished.error
+        state = "was interrupted" if finished.stop_reason == "interrupted" else f"ended in error: {error}"
         return ResumePlan(**common, state=state)
     failed = sum(e.error is not None for e in reader.iter_events([LLMCalled]))
     if failed:  # the search spent its budget, but without the expansions those calls abandoned

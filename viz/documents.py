@@ -53,7 +53,7 @@ def run_doc(started: RunStarted | None, finished: RunFinished | None) -> str:
                   f"- final actions: {'; '.join(finished.final_actions) or 'none'}",
                   f"- totals: {_kv({k: v for k, v in finished.totals.items() if not isinstance(v, dict)})}"]
         if finished.error:
-            lines.append(f"- error: {finished.error}")
+            lines.append(f"- error: {finished.error_detail or finished.error}")
     return "\n".join(lines) + "\n"
 
 

@@ -240,7 +240,8 @@ def errors(state: TreeState, events: Sequence[Event]) -> list[Finding]:
         out.append(Finding(kind="llm_error", nodes=failed, detail=f"calls failed at {_names(failed)}"))
     f = state.finished
     if f is not None and f.outcome == "error":
-        out.append(Finding(kind="run_error", nodes=(ROOT,), detail=f"the run ended in an error: {f.error}"))
+        out.append(Finding(kind="run_error", nodes=(ROOT,),
+                           detail=f"the run ended in an error: {f.error_detail or f.error}"))
     return out
 
 

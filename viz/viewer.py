@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import shutil
 import socket
 import subprocess
 import sys
@@ -17,7 +18,7 @@ from alpha_trace.errors import UsageError
 from viz.errors import ViewerError
 
 __all__ = ["ViewChoice", "choose_view", "has_display", "rerun_binary", "free_port", "web_viewer_url", "ServedViewer", "serve_rrd", "spawn_rrd",
-           "open_command"]
+           "open_command", "rerun_script"]
 
 
 def has_display(environ: Mapping[str, str] | None = None) -> bool:
@@ -44,9 +45,23 @@ def rerun_binary() -> str:
     return str(exe)
 
 
+def rerun_script(environ: Mapping[str, str] | None = None) -> str:
+    """How to name the ``rerun`` command in a printed hint: ``rerun`` when it is the one on PATH, else the
+    one installed beside this Python (``.venv/bin/rerun`` run from the project, where the venv is not activated)."""
+    beside = Path(sys.executable).parent / ("rerun.exe" if sys.platform.startswith("win") else "rerun")
+    if not beside.exists():
+        return "rerun"
+    env = os.environ if environ is None else environ
+    found = shutil.which("rerun", path=env.get("PATH", os.defpath))
+    if found is not None and Path(found).resolve() == beside.resolve():
+        return "rerun"
+    relative = os.path.relpath(beside)
+    return relative if not relative.startswith("..") else str(beside)
+
+
 def open_command(*rrd_paths: str | os.PathLike[str]) -> str:
     """The shell command that opens saved recordings."""
-    return "rerun " + " ".join(os.fspath(p) for p in rrd_paths)
+    return " ".join([rerun_script(), *(os.fspath(p) for p in rrd_paths)])
 
 
 def free_port(host: str = "127.0.0.1") -> int:

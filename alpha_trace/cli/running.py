@@ -138,6 +138,7 @@ def demo(
         from recorder.commands import info_dict
         from replay import replay_trace
         from viz import explain, export_rrd, format_explanation
+        from viz.viewer import open_command
 
         folder = writable_folder(out_dir, option="-o")
         for name in ("demo.mcap", "demo.replay.mcap", "demo.rrd"):  # each checked before the run is spent
@@ -164,7 +165,7 @@ def demo(
         rrd = out_dir / "demo.rrd"
         export_rrd(trace, rrd)
         typer.echo(f"[5/5] Rerun recording saved: {rrd}")
-        typer.echo(f"      open it with:  .venv/bin/rerun {rrd}   (or: alpha-trace view {trace} --serve)")
+        typer.echo(f"      open it with:  {open_command(rrd)}   (or: alpha-trace view {trace} --serve)")
         if not replayed.identical:
             raise typer.Exit(1)
     except AlphaTraceError as exc:

@@ -107,7 +107,7 @@ def recover(broken: Path = typer.Argument(..., help="A truncated or damaged trac
         return
     upto = "" if summary["last_iteration"] is None else f" up to iteration {summary['last_iteration']}"
     kept = f"{summary['events']} events{upto} and {summary['images']} screenshots"
-    lost = ("nothing was lost (only the index was missing or damaged)" if summary["complete"] else
+    lost = (f"nothing was lost ({summary['detail']})" if summary["complete"] else
             f"{summary['lost_bytes']} bytes from the damage on were lost ({summary['detail']})")
     typer.echo(f"wrote {summary['target']}: {kept} from {summary['source']}; {lost}")
 

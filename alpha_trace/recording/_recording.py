@@ -10,7 +10,7 @@ from typing import Any
 
 from alpha_trace.actions import normalise
 from alpha_trace.env import Observation, TaskSpec, sha256_hex
-from alpha_trace.errors import ConfigError
+from alpha_trace.errors import ConfigError, failure_texts
 from alpha_trace.events import Candidate
 from alpha_trace.llm.chat import ChatClient, SampleCounter, llm_client
 from alpha_trace.llm.types import LLMRequest, LLMResponse
@@ -133,7 +133,7 @@ class Recording(RunLog):
             self._best = float(value) if self._best is None else max(self._best, float(value))
 
     def finish(self, outcome: str, score: float | None = None, *, final: str | None = None,
-               stop_reason: str | None = None, error: str | None = None) -> None:
+               stop_reason: str | None = None, error: str | None = None, error_detail: str | None = None) -> None:
         """Close the run: ``outcome`` (success, failure, error, unknown), the evaluator's ``score`` (NaN is
         recorded as no score), and the final node (default: the current one)."""
         if outcome not in OUTCOMES:
@@ -146,7 +146,8 @@ class Recording(RunLog):
                 self._close_step()
             self.run_finished(outcome, stop_reason=stop_reason or ("error" if outcome == "error" else "done"),
                               score=None if score is None or math.isnan(score) else float(score),
-                              final_path=self.path(leaf), final_actions=self._nodes[leaf].prefix, error=error)
+                              final_path=self.path(leaf), final_actions=self._nodes[leaf].prefix, error=error,
+                              error_detail=error_detail)
 
     def abort(self, exc: BaseException | None) -> None:
         """Finish a run left unfinished: as an error when ``exc`` ended it (interrupted for Ctrl-C), else unknown."""
@@ -156,7 +157,8 @@ class Recording(RunLog):
             self.finish("unknown", stop_reason="unfinished")
         else:
             stop = "interrupted" if isinstance(exc, KeyboardInterrupt) else "error"
-            self.finish("error", stop_reason=stop, error=f"{type(exc).__name__}: {exc}")
+            error, detail = failure_texts(exc)
+            self.finish("error", stop_reason=stop, error=error, error_detail=detail)
 
     def at(self, node: str) -> str:
         """Make ``node`` the current node (the next calls and actions start from it); returns it."""

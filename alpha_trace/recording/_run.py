@@ -187,7 +187,7 @@ class RunLog(Writes):
 
     def run_finished(self, outcome: str, *, stop_reason: str, score: float | None, final_path: Sequence[str],
                      final_actions: Sequence[str], error: str | None = None, nodes: int | None = None,
-                     abandoned: int | None = None) -> RunFinished:
+                     abandoned: int | None = None, error_detail: str | None = None) -> RunFinished:
         """``RunFinished`` with the run's totals (calls, tokens and sources as recorded; ``nodes`` and
         ``abandoned`` default to the nodes known and the ``abandoned`` calls), then a flush. Nothing can
         be recorded after it. Returns the event."""
@@ -200,7 +200,7 @@ class RunLog(Writes):
                                             wall_s=self._clock() - self._t0)
             event = self.emit(RunFinished, outcome=outcome, stop_reason=stop_reason, score=score,
                               final_path=tuple(final_path), final_actions=tuple(final_actions), error=error,
-                              totals=totals)
+                              error_detail=error_detail, totals=totals)
             self.finished = True
         self.flush()
         return event

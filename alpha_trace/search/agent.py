@@ -11,6 +11,7 @@ from alpha_trace import __version__
 from alpha_trace.code.programs import surface_of
 from alpha_trace.config import RunOptions, SearchConfig
 from alpha_trace.env import Environment, TaskSpec
+from alpha_trace.errors import failure_texts
 from alpha_trace.llm.types import LLMClient
 from alpha_trace.recording import Recording
 from alpha_trace.search.backup import backpropagate
@@ -70,7 +71,7 @@ class AgentAlpha:
         ctx = RunContext(task=self.task, config=cfg, caller=caller, envs=envs, rec=rec, workers=self.options.workers,
                          code_surface=surface)
         self.tree = ctx.tree
-        stop, error, abandoned = "budget", None, 0
+        stop, error, detail, abandoned = "budget", None, None, 0
         try:
             if failure is not None:
                 raise failure
@@ -96,22 +97,23 @@ class AgentAlpha:
             else:
                 outcome = "success" if score >= 1.0 else "failure"
         except Exception as exc:  # any failure ends the run as an error, with what was recorded kept
-            stop, error, outcome, score = "error", f"{type(exc).__name__}: {exc}", "error", None
+            (error, detail), stop, outcome, score = failure_texts(exc), "error", "error", None
             leaf = ctx.tree.root
         except KeyboardInterrupt:  # Ctrl-C: recorded as an interrupted run, which `alpha-trace resume` continues
-            stop, error, outcome, score = "interrupted", "interrupted (Ctrl-C)", "error", None
+            stop, error, detail, outcome, score = "interrupted", "interrupted (Ctrl-C)", None, "error", None
             leaf = ctx.tree.root
             ctx.caller.interrupt()  # no new call starts; calls under way are not waited for
         finally:
             ctx.close(wait=stop != "interrupted")
         finished = rec.run_finished(outcome, stop_reason=stop, score=score, final_path=ctx.tree.path_ids(leaf.id),
-                                    final_actions=leaf.prefix, error=error, nodes=len(ctx.tree), abandoned=abandoned)
+                                    final_actions=leaf.prefix, error=error, error_detail=detail, nodes=len(ctx.tree),
+                                    abandoned=abandoned)
         totals = rec.totals
         return SearchResult(
             outcome=outcome, stop_reason=stop, score=score, final_path=finished.final_path,
             final_actions=leaf.prefix, iterations=rec.iteration, nodes=len(ctx.tree), llm_calls=totals.calls,
             tokens=totals.prompt_tokens + totals.completion_tokens, wall_s=finished.totals["wall_s"],
-            abandoned=abandoned, error=error,
+            abandoned=abandoned, error=detail or error,
         )
 
     # ---- one iteration ---------------------------------------------------------------

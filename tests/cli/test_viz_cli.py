@@ -13,6 +13,7 @@ from alpha_trace.events import comparable
 from recorder import TraceReader
 from tests.viz.planted import write_planted
 from tests.viz.rrd import rows
+from viz.viewer import rerun_script
 
 runner = CliRunner()
 
@@ -42,7 +43,7 @@ def test_view_without_a_display_saves_beside_the_trace(tmp_path, no_display):
     res = runner.invoke(app, ["view", str(trace)])
     assert res.exit_code == 0, res.output
     assert (tmp_path / "run.rrd").is_file()
-    assert f"open it with: rerun {tmp_path / 'run.rrd'}" in res.output
+    assert f"open it with: {rerun_script()} {tmp_path / 'run.rrd'}" in res.output
 
 
 def test_explain_json_shape(planted):
@@ -167,7 +168,7 @@ def test_view_a_b_marks_the_first_divergence_diff_prints_on_both_trees(ablated, 
     res = runner.invoke(app, ["view", str(trace), str(replayed)])
     assert res.exit_code == 0, res.output
     assert f"first divergence from {replayed.name}: {first.describe()}" in res.output
-    assert f"open it with: rerun {trace.with_suffix('.rrd')} {replayed.with_suffix('.rrd')}" in res.output
+    assert f"open it with: {rerun_script()} {trace.with_suffix('.rrd')} {replayed.with_suffix('.rrd')}" in res.output
     for path in (trace, replayed):
         got = rows(str(path.with_suffix(".rrd")))
         tree = latest(got, TREE, "GraphNodes:node_ids", NODE_TIMELINE, 0)

@@ -162,3 +162,18 @@ def test_a_huge_length_inside_an_indexed_record_is_never_allocated(truth, tmp_pa
             assert info.value.exit_code == 1 and "\n" not in str(info.value)
         else:
             assert all(reader.screenshot(h) == run.images[h] for h in reader.screenshots)
+
+
+def test_recover_says_whether_the_source_was_whole_its_index_lost_or_its_data_cut(truth, tmp_path):
+    run, data, _, _, _, start = truth
+    whole, no_index, cut = tmp_path / "whole.mcap", tmp_path / "no-index.mcap", tmp_path / "cut.mcap"
+    whole.write_bytes(data)
+    no_index.write_bytes(data[:start])  # every data record, no summary or footer
+    cut.write_bytes(data[:start // 2])
+    reports = {p.name: recover(p, tmp_path / f"fixed-{p.name}") for p in (whole, no_index, cut)}
+    assert reports["whole.mcap"].complete
+    assert reports["whole.mcap"].detail == "the source was already whole, its index too"
+    assert reports["no-index.mcap"].complete and reports["no-index.mcap"].lost_bytes == 0
+    assert reports["no-index.mcap"].detail == "the data section was whole; only the index was missing or damaged"
+    assert not reports["cut.mcap"].complete and reports["cut.mcap"].lost_bytes > 0
+    assert reports["whole.mcap"].events == reports["no-index.mcap"].events == len(run.events)

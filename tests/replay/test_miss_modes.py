@@ -130,3 +130,43 @@ def test_further_cassettes_answer_what_the_trace_itself_never_asked(sim_trace, t
         replay_trace(sim_trace, overrides={"expansion": 4}, env="live")
     again = replay_trace(sim_trace, overrides={"expansion": 4}, env="live", cassettes=[filled])
     assert again.coverage.live == again.coverage.skipped == 0 and again.coverage.cached == again.coverage.total
+
+
+def test_a_replay_that_ended_in_a_miss_checks_identical_though_its_cache_is_another_trace(wide_trace, tmp_path):
+    """The miss's summary is the event's error; what the cache held near it (which differs when the trace
+    replayed is the ablation itself, not the recording it came from) is its volatile detail."""
+    from replay import check_trace
+    from recorder import TraceReader
+
+    ablation = tmp_path / "renamed-ablation.mcap"
+    with pytest.raises(CacheMiss) as info:
+        replay_trace(wide_trace, overrides={"c": "3.0"}, on_miss="error", output=ablation)
+    finished = TraceReader(ablation).run_finished
+    assert finished.outcome == "error" and finished.stop_reason == "error"
+    assert finished.error == f"CacheMiss: {info.value.summary}"
+    assert wide_trace.name not in finished.error and "nearest recorded" not in finished.error
+    assert finished.error_detail == f"CacheMiss: {info.value}"
+    assert f"({wide_trace.name} seq " in finished.error_detail  # the recording it was looked up in
+
+    result = check_trace(ablation)  # its own calls are now the cache: the detail names another file
+    assert result.identical, result.describe()
+    replayed = replay_trace(ablation, verify=True)
+    assert replayed.identical and replayed.result.outcome == "error"
+    again = replayed.events[-1]
+    assert isinstance(again, RunFinished) and again.error == finished.error
+    assert f"(renamed-ablation.mcap seq " in again.error_detail and again.error_detail != finished.error_detail
+
+
+def test_a_miss_summary_leaves_out_what_was_searched():
+    from replay import EnvironmentMiss
+
+    miss = EnvironmentMiss(prefix=("click(1, 2)", "press('enter')"), digest="ab" * 32, trace="/x/rec.mcap", known=7)
+    assert "rec.mcap" in str(miss) and "7 prefixes" in str(miss)
+    assert miss.summary == ("environment miss: no observation after 2 actions [click(1, 2) ; press('enter')] "
+                            "(prefix abababababababab)")
+    req = _request("asked")
+    with pytest.raises(CacheMiss) as info:
+        ReplayClient(_cache(_request("recorded"))).complete(req)
+    assert info.value.summary == f"cache miss: plan call for node 1.2 sample 0, key {call_key(req)[:16]}"
+    assert str(info.value).startswith(info.value.summary + "; nearest recorded")
+    assert AlphaTraceError("plain").summary == "plain"

@@ -188,6 +188,33 @@ def test_serve_and_spawn_together_is_a_usage_error():
         choose_view("t.mcap", serve=True, spawn=True)
 
 
+def test_the_printed_rerun_command_is_the_one_beside_this_python_unless_path_finds_it(tmp_path, monkeypatch):
+    import sys
+
+    from viz.viewer import open_command, rerun_script
+
+    bin_dir = tmp_path / "venv" / "bin"
+    bin_dir.mkdir(parents=True)
+    (bin_dir / "rerun").write_text("#!/bin/sh\n")
+    (bin_dir / "rerun").chmod(0o755)
+    monkeypatch.setattr(sys, "executable", str(bin_dir / "python"))
+    monkeypatch.chdir(tmp_path)
+    # not activated: PATH has another folder, so the hint names the venv's script, relative to here
+    assert rerun_script({"PATH": str(tmp_path)}) == "venv/bin/rerun"
+    # activated: PATH finds that same script, so plain `rerun` works
+    assert rerun_script({"PATH": str(bin_dir)}) == "rerun"
+    # run from elsewhere: the absolute path, not a ../.. walk
+    elsewhere = tmp_path / "a" / "b"
+    elsewhere.mkdir(parents=True)
+    monkeypatch.chdir(elsewhere)
+    assert rerun_script({"PATH": "/nonexistent"}) == str(bin_dir / "rerun")
+    monkeypatch.setenv("PATH", "/nonexistent")
+    assert open_command("x.rrd", "y.rrd") == f"{bin_dir / 'rerun'} x.rrd y.rrd"
+    # no script beside this Python (a system install): plain `rerun`
+    monkeypatch.setattr(sys, "executable", str(tmp_path / "python"))
+    assert rerun_script({"PATH": "/nonexistent"}) == "rerun"
+
+
 def test_web_viewer_url_points_at_the_grpc_proxy():
     assert web_viewer_url(9090, 9876) == "http://127.0.0.1:9090?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A9876%2Fproxy"
 
