@@ -68,7 +68,8 @@ class ReplayResult:
         changes = " ".join(f"{k}={v}" for k, v in self.overrides.items()) or "recorded config"
         lines = [f"replayed {self.source} ({changes}, on-miss {self.on_miss}, env {self.env}): {self.outcome} "
                  f"({self.stop_reason}) after {r.iterations} iterations, {r.nodes} nodes, {r.llm_calls} LLM calls; "
-                 f"recorded outcome {self.recorded_outcome}", self.coverage.describe(),
+                 f"recorded outcome {self.recorded_outcome or 'none (the recording never finished)'}",
+                 self.coverage.describe(),
                  *(f"note: {n}" for n in self.notes)]
         if self.identical is True:
             lines.append(f"verified: identical to the recording, {len(self.events)} events")

@@ -199,6 +199,7 @@ def test_kill_9_then_recover_then_resume_equals_the_uninterrupted_run(slow_serve
 
     assert res.exit_code == 0, res.output
     assert "has no RunFinished" in res.stdout
+    assert "recorded outcome none (the recording never finished)" in res.stdout and "None" not in res.stdout
     assert " 0 cached" not in res.stdout  # the calls on disk were served, not paid for again
     assert events(tmp_path / "recovered.resumed.mcap") == events(whole)
 
