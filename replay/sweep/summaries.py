@@ -117,4 +117,8 @@ def format_summary(frame: pd.DataFrame, base: str | None = None) -> str:
                  f"{base!r}):", cell_table(frame, base).to_string(index=False), "",
                  "success rate per domain (%):", domain_table(frame).to_string(index=False), "",
                  f"difference against {base!r} (points):", delta_table(frame, base).to_string(index=False)]
+    unscored = frame[(frame["outcome"] == "unknown") & (frame["env"] == "recorded")]
+    if len(unscored):
+        parts += ["", f"note: {len(unscored)} of {len(frame)} runs ended 'unknown': under --env recorded a final path "
+                      "the recording never evaluated cannot be scored; sweep with --env live to evaluate it"]
     return "\n".join(parts)

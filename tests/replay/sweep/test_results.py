@@ -19,7 +19,8 @@ def _row(job: str, cell: str, domain: str, outcome: str, **extra) -> dict:
     return {"job": job, "mode": "replay", "trace": f"{job}.mcap", "task": f"sim/{domain}/t", "domain": domain,
             "feasible": True, "cell": cell, "iterations": 3, "c": 0.5, "backup": "max", "oracle_stop": False,
             "outcome": outcome, "success": outcome == "success", "stop_reason": "budget", "score": None,
-            "cached": 10, "live": 0, "skipped": 2, "nodes": 5, "calls": 12, "depth": 3, "wall_s": 0.5, **extra}
+            "cached": 10, "live": 0, "skipped": 2, "nodes": 5, "calls": 12, "depth": 3, "wall_s": 0.5, "env": "recorded",
+            **extra}
 
 
 def test_frame_has_every_config_key_and_keeps_its_dtypes_through_parquet(tmp_path):
@@ -112,5 +113,8 @@ def test_domain_and_delta_tables_have_the_papers_shape():
     assert summary["base"] == "base" and [c["cell"] for c in summary["cells"]] == ["base", "mean"]
     text = format_summary(_sweep_frame())
     assert "success rate per domain" in text and "difference against 'base'" in text
+    assert "note: 1 of 8 runs ended 'unknown'" in text and "--env live" in text  # row 4, replayed on recorded
+    live = results_frame([_row(str(i), "base", "files", "unknown", env="live") for i in range(2)])
+    assert "note:" not in format_summary(live)  # a live environment scored what it could: nothing to suggest
     with pytest.raises(UsageError, match="not a cell"):
         cell_table(_sweep_frame(), base="nope")
