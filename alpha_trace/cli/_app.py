@@ -24,8 +24,21 @@ def _one_line_warning(message: Warning | str, category: type[Warning], filename:
     typer.echo(f"warning: {message}", err=True)
 
 
+def _print_version(value: bool) -> None:
+    if value:
+        import platform
+
+        import alpha_trace
+
+        typer.echo(f"alpha-trace {alpha_trace.__version__} (Python {platform.python_version()})")
+        raise typer.Exit()
+
+
 @app.callback()
-def _every_command() -> None:
+def _every_command(
+        version: bool = typer.Option(False, "--version", callback=_print_version, is_eager=True,
+                                     help="Print the version and exit."),
+) -> None:
     # A warning (a damaged trace read up to the damage, say) is one line on stderr, as errors are,
     # not Python's "file:line: Category: ..." with a line of source under it.
     warnings.showwarning = _one_line_warning

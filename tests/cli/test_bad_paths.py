@@ -237,3 +237,15 @@ def test_demo_takes_its_folder_as_o_output():
     res = CliRunner().invoke(app, ["demo", "--help"], env={"COLUMNS": "200", "NO_COLOR": "1"})
     (line,) = [ln for ln in res.output.splitlines() if "--output" in ln]
     assert re.search(r"--output\s+-o\s", line), line
+
+
+def test_version_prints_alpha_traces_and_pythons_and_exits_0():
+    import platform
+
+    import alpha_trace
+
+    res = CliRunner().invoke(app, ["--version"])
+    assert res.exit_code == 0, res.output
+    assert res.output == f"alpha-trace {alpha_trace.__version__} (Python {platform.python_version()})\n"
+    help_text = CliRunner().invoke(app, ["--help"], env={"COLUMNS": "200", "NO_COLOR": "1"}).output
+    assert "--version" in help_text and "Print the version and exit." in help_text
