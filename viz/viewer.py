@@ -55,7 +55,10 @@ def rerun_script(environ: Mapping[str, str] | None = None) -> str:
     found = shutil.which("rerun", path=env.get("PATH", os.defpath))
     if found is not None and Path(found).resolve() == beside.resolve():
         return "rerun"
-    relative = os.path.relpath(beside)
+    try:
+        relative = os.path.relpath(beside)
+    except ValueError:  # another drive (Windows)
+        return str(beside)
     return relative if not relative.startswith("..") else str(beside)
 
 
