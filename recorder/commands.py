@@ -6,6 +6,7 @@ import io
 import json
 import math
 import os
+from pathlib import Path
 from typing import Any
 
 import pandas as pd
@@ -75,19 +76,40 @@ def _cell(value: Any) -> Any:
     return value
 
 
-def write_table(path: str | os.PathLike[str], which: str, fmt: str = "csv",
+def _table_format(fmt: str | None, out: str | os.PathLike[str] | None) -> str:
+    """The format a table is written in: ``fmt`` when given, else the one ``out``'s suffix names
+    (``.csv``, ``.json``, ``.parquet``), else csv.
+
+    Raises:
+        UsageError: ``fmt`` is unknown, or names another format than ``out``'s suffix.
+    """
+    named = Path(out).suffix.lower().lstrip(".") if out is not None else ""
+    named = named if named in TABLE_FORMATS else ""
+    if fmt is None:
+        return named or "csv"
+    if fmt not in TABLE_FORMATS:
+        raise UsageError(f"unknown format {fmt!r}; valid formats: {', '.join(TABLE_FORMATS)}")
+    if named and named != fmt:
+        raise UsageError(f"--format {fmt} but -o {out} names {named}: drop --format, or give -o a .{fmt} file")
+    return fmt
+
+
+def write_table(path: str | os.PathLike[str], which: str, fmt: str | None = None,
                 out: str | os.PathLike[str] | None = None) -> str | None:
     """Write one table of a trace as csv, json (records) or parquet.
+
+    Args:
+        fmt: csv, json or parquet; None: the one ``out``'s suffix names, else csv.
 
     Returns:
         the text when ``out`` is None (csv, json), else None after writing the file.
 
     Raises:
-        UsageError: an unknown table or format, or parquet without an output path.
+        UsageError: an unknown table or format, a format the output's suffix contradicts, or parquet
+            without an output path.
         OutputPathError: ``out`` cannot be written (checked before the trace is read).
     """
-    if fmt not in TABLE_FORMATS:
-        raise UsageError(f"unknown format {fmt!r}; valid formats: {', '.join(TABLE_FORMATS)}")
+    fmt = _table_format(fmt, out)
     if fmt == "parquet" and out is None:
         raise UsageError("parquet is binary: give an output file (-o FILE.parquet)")
     if out is not None:

@@ -31,7 +31,8 @@ def info(trace: Path = typer.Argument(..., help="A .mcap trace."),
 def table(
     trace: Path = typer.Argument(..., help="A .mcap trace."),
     which: str = typer.Argument(..., help="nodes, calls, iterations, selections or code."),
-    fmt: str = typer.Option("csv", "--format", help="csv, json or parquet."),
+    fmt: Optional[str] = typer.Option(None, "--format",
+                                      help="csv, json or parquet (default: the one -o names by its suffix, else csv)."),
     output: Optional[Path] = typer.Option(None, "-o", "--output", help="File to write (stdout for csv/json if absent)."),
 ) -> None:
     """Write one of the trace's tables."""

@@ -69,6 +69,21 @@ def test_sequences_are_json_arrays_in_csv(traces):
     assert json.loads(nodes.loc[1, "actions"]) == list(TraceReader(traces[0]).nodes().loc[1, "actions"])
 
 
+def test_the_table_format_follows_the_output_suffix_unless_given(traces, tmp_path):
+    assert write_table(traces[0], "nodes", None, tmp_path / "n.parquet") is None
+    assert list(pd.read_parquet(tmp_path / "n.parquet").columns) == list(TraceReader(traces[0]).nodes().columns)
+    write_table(traces[0], "nodes", None, tmp_path / "n.JSON")
+    assert isinstance(json.loads((tmp_path / "n.JSON").read_text()), list)
+    write_table(traces[0], "nodes", None, tmp_path / "n.txt")  # no known suffix: csv
+    assert (tmp_path / "n.txt").read_text().startswith("id,parent,")
+    assert write_table(traces[0], "nodes").startswith("id,parent,")  # stdout: csv
+    write_table(traces[0], "nodes", "json", tmp_path / "n.out")  # a format given for an unknown suffix
+    assert isinstance(json.loads((tmp_path / "n.out").read_text()), list)
+    with pytest.raises(UsageError, match="--format csv but -o .*names parquet"):
+        write_table(traces[0], "nodes", "csv", tmp_path / "m.parquet")
+    assert not (tmp_path / "m.parquet").exists()  # refused before anything is written
+
+
 def test_write_table_rejects_bad_arguments(traces):
     with pytest.raises(UsageError, match="valid tables: nodes, calls"):
         write_table(traces[0], "edges", "csv")
