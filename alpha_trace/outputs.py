@@ -14,7 +14,12 @@ from pathlib import Path
 
 from alpha_trace.errors import OutputPathError
 
-__all__ = ["writable_file", "writable_folder"]
+__all__ = ["writable_file", "writable_folder", "FORMAT_SUFFIXES"]
+
+# Suffixes that name a file format: an output whose suffix is one of these, but not the format the command
+# writes (`-o results.csv` for a sweep's Parquet, `--save tree.png` for an .rrd), is refused, not written.
+FORMAT_SUFFIXES = frozenset({".mcap", ".rrd", ".parquet", ".csv", ".tsv", ".json", ".jsonl", ".png", ".jpg",
+                             ".jpeg", ".gif", ".webp", ".svg", ".html", ".pdf", ".zip", ".gz", ".xlsx"})
 
 
 def writable_file(path: str | os.PathLike[str], *, option: str = "", suffix: str = "",
@@ -24,12 +29,13 @@ def writable_file(path: str | os.PathLike[str], *, option: str = "", suffix: str
     Args:
         path: the output file.
         option: the command-line option that named it (``-o``, ``--save``), for the message.
-        suffix: the file's usual suffix (``.mcap``), for the example the message gives.
+        suffix: the suffix of the format written (``.mcap``): a path whose suffix names another format
+            (``FORMAT_SUFFIXES``) is refused; it is also the example the message gives.
         inputs: files the command reads, which the output must not overwrite.
 
     Raises:
         OutputPathError (exit code 2): a folder is there, a folder above it is a file, nothing can be
-            written there, or it is one of ``inputs``.
+            written there, it is one of ``inputs``, or its suffix names another format than ``suffix``.
     """
     out = Path(path)
     if out.is_dir():
@@ -39,6 +45,10 @@ def writable_file(path: str | os.PathLike[str], *, option: str = "", suffix: str
         if _same_file(out, Path(source)):
             raise OutputPathError(str(out), "would overwrite the file this command reads; give another path",
                                   option=option)
+    named = out.suffix.lower()
+    if suffix and named != suffix.lower() and named in FORMAT_SUFFIXES:
+        raise OutputPathError(str(out), f"names a {named} file, but this writes {suffix}; give a path ending in "
+                                        f"{suffix}", option=option)
     if out.exists():
         try:
             open(out, "ab").close()  # opens for writing without changing a byte

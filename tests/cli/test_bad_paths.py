@@ -82,6 +82,7 @@ BAD_FILES = {
     "under a file": (lambda suffix: f"notes.txt/x{suffix}", "notes.txt is a file, not a folder"),
     "unwritable": (lambda suffix: f"{UNWRITABLE}{suffix}", "cannot write in /proc"),
     "its own input": (lambda suffix: "trace.mcap", "would overwrite the file this command reads"),
+    "another format": (lambda suffix: "out.png", "names a .png file, but this writes "),
 }
 BAD_FOLDERS = {
     "a file": ("notes.txt", "is a file"),
