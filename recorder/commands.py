@@ -27,7 +27,7 @@ TABLE_FORMATS = ("csv", "json", "parquet")
 
 def info_dict(path: str | os.PathLike[str]) -> dict[str, Any]:
     """The JSON of ``alpha-trace info --json``: schema_version, task, config, outcome, stop_reason,
-    counts, bytes (and path, complete, run_id, options, seed)."""
+    counts, bytes (and path, complete, run_id, options, seed, error, error_detail)."""
     return TraceReader(path).info.to_dict()
 
 
@@ -58,6 +58,8 @@ def format_info(info: dict[str, Any]) -> str:
         ("bytes", f"{_size(b.get('total', 0))} total: {_size(b.get('screenshots', 0))} screenshots, "
                   f"{_size(b.get('events', 0))} events"),
     ]
+    if info.get("error"):
+        lines.insert(3, ("error", info.get("error_detail") or info["error"]))
     return "\n".join(f"{k:<8} {v}" for k, v in lines)
 
 

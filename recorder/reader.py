@@ -55,6 +55,8 @@ class TraceInfo:
     stop_reason: str | None
     counts: dict[str, int] = field(default_factory=dict)
     bytes: dict[str, int] = field(default_factory=dict)
+    error: str | None = None  # what ended a run that ended in error (RunFinished.error)
+    error_detail: str | None = None  # its whole message, when that says more
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -296,7 +298,9 @@ class TraceReader:
                          run_id=run.get("run_id"), task=run.get("task"), config=run.get("config"),
                          options=run.get("options"), seed=run.get("seed"),
                          outcome=finished.outcome if finished else None,
-                         stop_reason=finished.stop_reason if finished else None, counts=counts, bytes=size)
+                         stop_reason=finished.stop_reason if finished else None, counts=counts, bytes=size,
+                         error=finished.error if finished else None,
+                         error_detail=finished.error_detail if finished else None)
 
     def _run_facts(self, started: RunStarted | None) -> dict[str, Any]:
         """The run's identity from RunStarted, or, when a crash lost it, from the run metadata."""

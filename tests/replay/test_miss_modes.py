@@ -147,6 +147,12 @@ def test_a_replay_that_ended_in_a_miss_checks_identical_though_its_cache_is_anot
     assert wide_trace.name not in finished.error and "nearest recorded" not in finished.error
     assert finished.error_detail == f"CacheMiss: {info.value}"
     assert f"({wide_trace.name} seq " in finished.error_detail  # the recording it was looked up in
+    from recorder.commands import format_info, info_dict
+
+    info = info_dict(ablation)  # `alpha-trace info`: what ended the run, told whole
+    assert (info["error"], info["error_detail"]) == (finished.error, finished.error_detail)
+    assert f"\nerror    {finished.error_detail}\n" in format_info(info)
+    assert info_dict(wide_trace)["error"] is None and "\nerror " not in format_info(info_dict(wide_trace))
 
     result = check_trace(ablation)  # its own calls are now the cache: the detail names another file
     assert result.identical, result.describe()
