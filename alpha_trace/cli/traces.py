@@ -76,7 +76,7 @@ def stats(traces: List[Path] = typer.Argument(..., help="Traces or folders of tr
     else:
         typer.echo(per_domain.to_string(index=False))
         typer.echo("")
-        typer.echo(means.to_string(index=False) if hasattr(means, "to_string") else str(means))
+        typer.echo(means.round(2).to_string(index=False) if hasattr(means, "to_string") else str(means))  # as shown
     if unreadable:
         _name_unreadable(unreadable)
         one = len(unreadable) == 1

@@ -49,6 +49,10 @@ def test_stats_of_the_traces_alone_succeeds_quietly(corpus: Path) -> None:
     assert res.returncode == 0 and res.stderr == ""
     assert res.stdout.splitlines()[0].split() == ["domain", "tasks", "successes", "success_rate"]
     assert res.stdout.splitlines()[-1].split()[0] == "all"
+    means = [line.split() for line in res.stdout.split("\n\n")[1].splitlines()]
+    assert means[0] == ["domain", "nodes", "iterations", "calls", "tokens", "time_s"]
+    cells = [cell for row in means[1:] for cell in row[1:]]
+    assert cells and all(len(cell.partition(".")[2]) <= 2 for cell in cells), means  # shown to 2 decimals at most
 
 
 def test_stats_of_no_trace_at_all_is_one_error(corpus: Path) -> None:
