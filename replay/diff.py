@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from alpha_trace.events import VOLATILE_FIELDS, Event, RunFinished, comparable, kind_of
-from replay.fields import FieldDifference, differences, excerpt_pair, first_difference, short
+from replay.fields import FieldDifference, differences, excerpt_pair, first_difference, short, short_pair
 
 __all__ = ["Divergence", "NodeChange", "TreeSummary", "TraceDiff", "first_divergence", "tree_summary", "diff_events",
            "diff_traces"]
@@ -76,7 +76,8 @@ class Divergence:
         if isinstance(self.a, str) and isinstance(self.b, str):
             at, ea, eb = excerpt_pair(self.a, self.b)
             return f"{where} {self.kind}.{self.path} (at char {at}): A {ea} != B {eb}"
-        return f"{where} {self.kind}.{self.path}: A {short(self.a)} != B {short(self.b)}"
+        shown_a, shown_b = short_pair(self.a, self.b)
+        return f"{where} {self.kind}.{self.path}: A {shown_a} != B {shown_b}"
 
     def to_dict(self) -> dict[str, Any]:
         return {"index": self.index, "seq": self.seq, "iteration": self.iteration, "node": self.node,

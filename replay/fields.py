@@ -30,7 +30,7 @@ class FieldDifference:
         if isinstance(self.a, str) and isinstance(self.b, str):
             at, ea, eb = excerpt_pair(self.a, self.b)
             return f"{self.path} (at char {at}): {ea} != {eb}"
-        return f"{self.path}: {short(self.a)} != {short(self.b)}"
+        return "{}: {} != {}".format(self.path, *short_pair(self.a, self.b))
 
     def to_dict(self) -> dict[str, Any]:
         return {"path": self.path, "a": self.a if self.a_present else None, "b": self.b if self.b_present else None}
@@ -105,3 +105,13 @@ def short(value: Any, width: int = 60) -> str:
     """A value's repr cut to ``width`` characters."""
     text = repr(value)
     return text if len(text) <= width else text[: width - 1] + "…"
+
+
+def short_pair(a: Any, b: Any, width: int = 60) -> tuple[str, str]:
+    """Two differing values as ``short`` shows them, but two floats to 12 significant digits
+    (-0.09, not -0.08999999999999997) unless they only differ beyond those, then whole."""
+    if isinstance(a, float) and isinstance(b, float):
+        ta, tb = f"{a:.12g}", f"{b:.12g}"
+        if ta != tb:
+            return ta, tb
+    return short(a, width), short(b, width)

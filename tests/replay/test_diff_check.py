@@ -148,6 +148,19 @@ def test_float_noise_in_a_backup_is_no_divergence_but_a_real_change_is(sim_trace
     assert diff_events(events, nudged(1 + 1e-15)).identical  # the 0.388 / 0.3879999999999999 case
     found = diff_events(events, nudged(1 + 1e-6)).first_divergence
     assert found is not None and found.kind == "Backpropagated" and found.path == "updates[0].q_after"
+    # told to 12 digits where those differ; whole where only the last bits do (as --verify sees them)
+    assert found.describe().endswith(f"A {found.a:.12g} != B {found.b:.12g}")
+    exact = first_divergence(events, nudged(1 + 1e-15))
+    assert exact.describe().endswith(f"A {exact.a!r} != B {exact.b!r}")
+
+
+def test_differing_values_are_shown_short():
+    from replay.fields import short_pair
+
+    assert short_pair(-0.08999999999999997, 1.4100000000000001) == ("-0.09", "1.41")
+    assert short_pair(0.388, 0.3879999999999999) == ("0.388", "0.3879999999999999")
+    assert short_pair(1, 1.5) == ("1", "1.5") and short_pair(True, 0.5) == ("True", "0.5")
+    assert short_pair("x" * 80, "y")[0] == "'" + "x" * 58 + "…"
 
 
 def test_the_summary_prints_no_empty_only_in_lines(sim_trace):
