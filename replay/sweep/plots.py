@@ -29,7 +29,9 @@ HYPERPARAMETER_PLOTS: dict[str, tuple[str, str, str, str]] = {
 
 
 def _matching(frame: pd.DataFrame, reference: Mapping[str, Any], key: str) -> pd.DataFrame:
-    """The rows whose config equals ``reference`` on every key but ``key``."""
+    """The runs whose config equals ``reference`` on every key but ``key`` (a row without a task is a file
+    that could not be read as a trace, no run)."""
+    frame = frame[frame["task"].notna()]
     mask = pd.Series(True, index=frame.index)
     for k, v in reference.items():
         if k != key and k in frame.columns:

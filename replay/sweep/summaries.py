@@ -3,7 +3,8 @@ difference of each cell against the base config.
 
 Rates are percentages over the rows whose outcome was evaluated: a row with outcome ``unknown`` (a
 final path the recording never evaluated, replayed under ``--env recorded``) is counted apart and
-left out of its rate; an ``error`` row counts as a failure.
+left out of its rate; an ``error`` row counts as a failure. A row without a task (a file given as a
+trace that could not be read as one) is no run: the tables leave it out, and ``format_summary`` names it.
 """
 
 from __future__ import annotations
@@ -39,6 +40,11 @@ def _cells(frame: pd.DataFrame) -> list[str]:
     return list(dict.fromkeys(str(c) for c in frame["cell"]))
 
 
+def _runs(rows: pd.DataFrame) -> pd.DataFrame:
+    """The rows that are runs: those with a task (a file that could not be read as a trace has none)."""
+    return rows[rows["task"].notna()]
+
+
 def _rate(rows: pd.DataFrame) -> float:
     evaluated = rows[rows["outcome"] != "unknown"]
     if not len(evaluated):
@@ -56,9 +62,10 @@ def cell_table(frame: pd.DataFrame, base: str | None = None) -> pd.DataFrame:
     difference against the base cell in points, and the mean nodes, calls, % of calls served from cache,
     final-path depth and wall seconds."""
     base = base_cell(frame, base)
-    rates = {c: _rate(g) for c, g in frame.groupby("cell", sort=False)}
+    rates = {c: _rate(_runs(g)) for c, g in frame.groupby("cell", sort=False)}
     rows = []
     for cell, group in frame.groupby("cell", sort=False):
+        group = _runs(group)
         calls = float((group["cached"] + group["live"] + group["skipped"]).sum())
         rows.append({"cell": cell, "runs": len(group), "successes": int(group["success"].sum()),
                      "unknown": int((group["outcome"] == "unknown").sum()),
@@ -72,9 +79,10 @@ def cell_table(frame: pd.DataFrame, base: str | None = None) -> pd.DataFrame:
 
 def domain_table(frame: pd.DataFrame) -> pd.DataFrame:
     """Success rate (%) with one row per cell and one column per domain, then ``all`` (the paper's Avg.)."""
-    domains = sorted(str(d) for d in frame["domain"].fillna("unknown").unique())
+    domains = sorted(str(d) for d in _runs(frame)["domain"].fillna("unknown").unique())
     rows = []
     for cell, group in frame.groupby("cell", sort=False):
+        group = _runs(group)
         by = group.assign(domain=group["domain"].fillna("unknown"))
         row: dict[str, Any] = {"cell": cell}
         row.update({d: _rate(by[by["domain"] == d]) for d in domains})
@@ -91,12 +99,14 @@ def delta_table(frame: pd.DataFrame, base: str | None = None) -> pd.DataFrame:
 
 
 def summary_dict(frame: pd.DataFrame, base: str | None = None) -> dict[str, Any]:
-    """JSON-ready: the base cell and the three tables as lists of records (NaN as None)."""
+    """JSON-ready: the base cell, the three tables as lists of records (NaN as None), and the files of the rows
+    left out of them (``unreadable``: no trace could be read from them)."""
     if not len(frame):
-        return {"base": None, "cells": [], "domains": [], "deltas": []}
+        return {"base": None, "cells": [], "domains": [], "deltas": [], "unreadable": []}
     base = base_cell(frame, base)
     return {"base": base, "cells": _records(cell_table(frame, base)), "domains": _records(domain_table(frame)),
-            "deltas": _records(delta_table(frame, base))}
+            "deltas": _records(delta_table(frame, base)),
+            "unreadable": list(dict.fromkeys(str(t) for t in frame[frame["task"].isna()]["trace"]))}
 
 
 def _records(table: pd.DataFrame) -> list[dict[str, Any]]:
@@ -117,6 +127,11 @@ def format_summary(frame: pd.DataFrame, base: str | None = None) -> str:
                  f"{base!r}):", cell_table(frame, base).to_string(index=False), "",
                  "success rate per domain (%):", domain_table(frame).to_string(index=False), "",
                  f"difference against {base!r} (points):", delta_table(frame, base).to_string(index=False)]
+    unread = frame[frame["task"].isna()]
+    if len(unread):
+        names = ", ".join(dict.fromkeys(str(t) for t in unread["trace"]))
+        parts += ["", f"note: {len(unread)} of {len(frame)} rows left out of the tables: their file could not be read "
+                      f"as a trace ({names}); see their error column"]
     unscored = frame[(frame["outcome"] == "unknown") & (frame["env"] == "recorded")]
     if len(unscored):
         parts += ["", f"note: {len(unscored)} of {len(frame)} runs ended 'unknown': under --env recorded a final path "

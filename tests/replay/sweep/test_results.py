@@ -102,6 +102,23 @@ def test_cell_table_rates_over_evaluated_runs_with_the_delta_against_the_base():
     assert cell_table(_sweep_frame(), base="mean").set_index("cell").loc["base", "delta"] == pytest.approx(41.67)
 
 
+def test_a_file_that_is_no_trace_is_no_run_the_tables_leave_it_out_and_name_it():
+    from replay.sweep.plots import curve
+
+    stray = {**_row("9", "base", "chrome", "error"), "task": None, "domain": None, "nodes": None, "calls": None,
+             "depth": None, "trace": "runs/killed.mcap", "error": "NotMcapError: runs/killed.mcap is not an MCAP file"}
+    frame = results_frame([_row("1", "base", "chrome", "success"), _row("2", "base", "files", "success"), stray])
+    table = cell_table(frame).set_index("cell")
+    assert (table.loc["base", "runs"], table.loc["base", "errors"], table.loc["base", "success_rate"]) == (2, 0, 100.0)
+    assert list(domain_table(frame).columns) == ["cell", "chrome", "files", "all"]  # no "unknown" domain
+    assert domain_table(frame).set_index("cell").loc["base", "all"] == 100.0
+    assert summary_dict(frame)["unreadable"] == ["runs/killed.mcap"]
+    text = format_summary(frame)
+    assert "note: 1 of 3 rows left out of the tables: their file could not be read as a trace (runs/killed.mcap)" in text
+    assert curve(frame, "c", {"c": 0.5}).set_index("c").loc[0.5, "runs"] == 2
+    assert summary_dict(_sweep_frame())["unreadable"] == [] and "could not be read" not in format_summary(_sweep_frame())
+
+
 def test_domain_and_delta_tables_have_the_papers_shape():
     domains = domain_table(_sweep_frame()).set_index("cell")
     assert list(domains.columns) == ["chrome", "files", "all"]
