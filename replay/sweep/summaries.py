@@ -45,6 +45,11 @@ def _runs(rows: pd.DataFrame) -> pd.DataFrame:
     return rows[rows["task"].notna()]
 
 
+def _unreadable(rows: pd.DataFrame) -> list[str]:
+    """The files of the rows that are no runs, each once, in row order."""
+    return list(dict.fromkeys(str(t) for t in rows[rows["task"].isna()]["trace"]))
+
+
 def _rate(rows: pd.DataFrame) -> float:
     evaluated = rows[rows["outcome"] != "unknown"]
     if not len(evaluated):
@@ -106,7 +111,7 @@ def summary_dict(frame: pd.DataFrame, base: str | None = None) -> dict[str, Any]
     base = base_cell(frame, base)
     return {"base": base, "cells": _records(cell_table(frame, base)), "domains": _records(domain_table(frame)),
             "deltas": _records(delta_table(frame, base)),
-            "unreadable": list(dict.fromkeys(str(t) for t in frame[frame["task"].isna()]["trace"]))}
+            "unreadable": _unreadable(frame)}
 
 
 def _records(table: pd.DataFrame) -> list[dict[str, Any]]:
@@ -127,11 +132,10 @@ def format_summary(frame: pd.DataFrame, base: str | None = None) -> str:
                  f"{base!r}):", cell_table(frame, base).to_string(index=False), "",
                  "success rate per domain (%):", domain_table(frame).to_string(index=False), "",
                  f"difference against {base!r} (points):", delta_table(frame, base).to_string(index=False)]
-    unread = frame[frame["task"].isna()]
-    if len(unread):
-        names = ", ".join(dict.fromkeys(str(t) for t in unread["trace"]))
-        parts += ["", f"note: {len(unread)} of {len(frame)} rows left out of the tables: their file could not be read "
-                      f"as a trace ({names}); see their error column"]
+    left_out = len(frame) - len(_runs(frame))
+    if left_out:
+        parts += ["", f"note: {left_out} of {len(frame)} rows left out of the tables: their file could not be read "
+                      f"as a trace ({', '.join(_unreadable(frame))}); see their error column"]
     unscored = frame[(frame["outcome"] == "unknown") & (frame["env"] == "recorded")]
     if len(unscored):
         parts += ["", f"note: {len(unscored)} of {len(frame)} runs ended 'unknown': under --env recorded a final path "
